@@ -344,8 +344,9 @@ def prepare_sequences(trajectories, memory: Any, cyclic: Any, lag: int = 1):
         if span >= len(seq):
             what = "distinct states" if cyclic else "states"
             window = f"memory={memory}" + (f" with lag={lag} ({span} states)" if lag > 1 else "")
+            count = f"{len(seq)} {what}" if len(seq) > 1 else f"only 1 sample (one {what[:-1]})"
             raise ValueError(
                 f"memory must be smaller than the length of every trajectory: {window} "
-                f"but trajectories[{i}] has {len(seq)} {what}"
+                f"but trajectories[{i}] has {count}"
             )
     return memory, cyclic, seqs, training, start_histories(seqs, span, cyclic)

@@ -72,7 +72,8 @@ class TrajectoryScoreMixin:
         for seq in as_sequences(trajectories, "trajectories"):
             if seq.shape[1] != self.n_dims_:
                 raise ValueError(
-                    f"trajectories have {seq.shape[1]} dimensions, the model {self.n_dims_}"
+                    f"X has {seq.shape[1]} features, but {type(self).__name__} is expecting "
+                    f"{self.n_dims_} features as input (the dimensions of a state)"
                 )
             seq = drop_closure(seq) if self.cyclic_ else seq
             _, x_out, _, t = delay_embed(seq, span, cyclic=self.cyclic_, return_index=True)

@@ -18,9 +18,9 @@ from typing import Any
 
 import numpy as np
 
-from ._validation import as_generator, check_array, check_int, check_real
+from ._validation import _sk_array, as_generator, check_array, check_int, check_real
 
-__all__ = ["check_history", "rollout_delay_line"]
+__all__ = ["check_histories", "check_history", "rollout_delay_line", "rollout_pipeline"]
 
 
 def check_history(
@@ -42,6 +42,57 @@ def check_history(
             f"first; got an array of shape {h.shape}"
         )
     return h
+
+
+def check_histories(X, rows: int, n_dims: int, owner: str = "the model") -> np.ndarray:
+    """Histories (n, rows, n_dims) from ``predict``'s X: 3-D histories, or 2-D states held.
+
+    A 2-D X (n, n_dims) is checked as scikit-learn checks X (its phrases, and "X has k
+    features, but ``owner`` is expecting n_dims features as input") and each state is
+    repeated ``rows`` times: the history of an arm held still there.
+    """
+    if np.ndim(X) == 3:
+        h = check_array(X, "X", ndim=3)
+        if h.shape[1:] != (rows, n_dims):
+            raise ValueError(
+                f"histories must have shape (n, {rows}, {n_dims}), oldest row first; got {h.shape}"
+            )
+        return h
+    states = _sk_array(X, "X")
+    if states.shape[1] != n_dims:
+        raise ValueError(
+            f"X has {states.shape[1]} features, but {owner} is expecting {n_dims} features "
+            "as input."
+        )
+    return np.repeat(states[:, None, :], rows, axis=1)
+
+
+def rollout_pipeline(pipeline: Any, initial_history, n_steps: int, **kwargs: Any) -> np.ndarray:
+    """A rollout of a scikit-learn ``Pipeline`` ending in a trajectory model, in its input units.
+
+    The steps before the model (a ``StandardScaler``, ...) transform the start, the model
+    (``pipeline[-1]``) rolls out in its own units, and the path is brought back through the
+    steps' ``inverse_transform`` in reverse order: the result is in the units of the data the
+    pipeline was fitted on.
+
+    Parameters
+    ----------
+    pipeline : sklearn.pipeline.Pipeline
+        Fitted; every step before the last has ``transform`` and ``inverse_transform``.
+    initial_history : array_like, shape (n_history_, n_dims)
+        The start, oldest row first, in the pipeline's input units.
+    n_steps : int
+    **kwargs
+        Passed to the model's ``rollout`` (``noise_std`` is in the model's units).
+
+    Returns
+    -------
+    ndarray, shape (n_steps, n_dims)
+    """
+    head = pipeline[:-1]
+    start = head.transform(check_array(initial_history, "initial_history"))
+    path = pipeline[-1].rollout(start, n_steps, **kwargs)
+    return head.inverse_transform(path)
 
 
 def rollout_delay_line(

@@ -2,12 +2,9 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import Any
 
 import numpy as np
-
-if TYPE_CHECKING:
-    from .trajectory import TrajectoryModel
 
 __all__ = ["SelectedTrajectory"]
 
@@ -21,7 +18,9 @@ class SelectedTrajectory:
     ``estimator_``, ``cyclic_``.
     """
 
-    def __init__(self, model: TrajectoryModel, label: int) -> None:
+    def __init__(self, model: Any, label: int) -> None:
+        # ``model`` is a fitted context TrajectoryModel; it is not imported here, so that
+        # this module stays one floor below vqtam.trajectory (which returns it from select).
         self.model = model
         self.label = label
         self.memory = model.memory

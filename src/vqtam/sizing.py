@@ -20,7 +20,9 @@ __all__ = [
     "PAPER",
     "PRESETS",
     "SIGMA0",
+    "MapSizeWarning",
     "data_sizes",
+    "map_size_problem",
     "sizing_hint",
 ]
 
@@ -109,4 +111,64 @@ def sizing_hint(model: Any) -> str:
         f"the map is too small for the trajectory: {', '.join(problems)}; refit with "
         f"TrajectoryModel() (sizes from the data) or n_neurons >= {want}, "
         f"sigma0={SIGMA0:g}, n_iter >= {EPOCHS * n_states}"
+    )
+
+
+class MapSizeWarning(UserWarning):
+    """A trajectory model's map is too small for its data (see :func:`map_size_problem`)."""
+
+
+#: A quantisation error above this fraction of the median distance between successive
+#: training inputs puts neighbouring windows on one neuron: the rollout repeats states.
+SPACING_FRACTION = 0.5
+
+
+def map_size_problem(model: Any) -> str:
+    """One line naming what is too small in a fitted model's map, and the fix; "" if nothing.
+
+    The map is too small for its data when it has fewer neurons than training states (a
+    winner-take-all map then cannot give every state its own successor), or when its
+    quantisation error (mean distance of a training input to its winner, units of the
+    states) reaches :data:`SPACING_FRACTION` of the median distance between successive
+    training inputs x_in(t), x_in(t + 1) (eq. 12): successive windows then share a winner and
+    the rollout stands still or skips. Only the winner readout (eq. 10) is judged: its output
+    takes at most one value per neuron, where a local-linear readout (``output="llm"`` or
+    ``"ksom"``) interpolates between neurons and may use fewer.
+
+    Parameters
+    ----------
+    model : TrajectoryModel
+        Fitted (``estimator_``, ``training_sequences_``, ``memory``, ``lag_``, ``cyclic_``).
+    """
+    from .memory import delay_embed
+
+    est = getattr(model, "estimator_", None)
+    seqs = getattr(model, "training_sequences_", None)
+    if est is None or not seqs or not hasattr(est, "lattice_"):
+        return ""
+    if getattr(est, "output", "winner") not in (None, "winner"):
+        return ""
+    n_states = int(sum(len(s) for s in seqs))
+    n = int(est.lattice_.n_neurons)
+    steps = []
+    for s in seqs:
+        x_in, _ = delay_embed(s, model.memory, cyclic=model.cyclic_, lag=model.lag_)
+        steps.append(np.linalg.norm(np.diff(x_in, axis=0), axis=1))
+    steps = np.concatenate(steps)
+    spacing = float(np.median(steps)) if steps.size else 0.0
+    qe = float(est.quantization_error_)
+    problems = []
+    if n < n_states:
+        problems.append(f"{n} neurons for {n_states} training states")
+    if spacing > 0 and qe >= SPACING_FRACTION * spacing:
+        problems.append(
+            f"quantisation error {qe:.3g} against a spacing of {spacing:.3g} between "
+            "successive inputs"
+        )
+    if not problems:
+        return ""
+    want = NEURONS_PER_STATE * n_states
+    return (
+        f"the map is too small for its data ({'; '.join(problems)}): the rollout will repeat "
+        f"or skip states; fit TrajectoryModel() (sized from the data) or n_neurons >= {want}"
     )

@@ -11,50 +11,40 @@ a :class:`vqtam.VQTAM` map, so that the next state is predicted from the last ``
 and reproduces a learned trajectory by feeding each prediction back (Fig. 2). It works for any
 number of dimensions: 6 PUMA joints, 7-joint arms, 2-D handwriting.
 
-Beyond the paper: the map is sized from the data unless told otherwise (``preset="data"``, see
-:mod:`vqtam.sizing`; ``TrajectoryModel.paper()`` is the paper's configuration), the taps of the
-delay line may be spaced in time (``lag``, chosen from the data by
-:func:`vqtam.memory.choose_lag`), and the model is a scikit-learn estimator whose samples are
-whole demonstrations (:mod:`vqtam.model_selection`).
-
-Every model that the robot loop and the study drive (this one and the baselines) offers the same
-interface: ``memory``, ``n_dims_``, ``fit(trajectories, cyclic=...)``,
-``predict_next(history)``, ``rollout(initial_history, n_steps, ...)``, ``start_histories_``.
-
-Several trajectories can share one map. When they share states (a common via point, the same
-start), ``context="label"`` appends a one-hot trajectory label to x_in, in the spirit of the CTH
-network's fixed context, and :meth:`TrajectoryModel.select` gives a model bound to one label
-that plugs into the robot loop like any other.
+Beyond the paper: the map is sized from the data (``preset="data"``, :mod:`vqtam.sizing`;
+``TrajectoryModel.paper()`` is the paper's), the taps may be spaced in time (``lag``), several
+trajectories may share one map with a one-hot label (``context="label"``, :meth:`select`), and
+the model is a scikit-learn estimator (:mod:`vqtam.model_selection`). Its rooms: the training
+set (:mod:`vqtam._trajectory_fit`), the context table (:mod:`vqtam._trajectory_context`) and
+the persistence codec (:mod:`vqtam._trajectory_state`), which the class holds.
 """
 
 from __future__ import annotations
 
 import inspect
+import warnings
 from typing import Any
 
 import numpy as np
 from sklearn.base import BaseEstimator
 
-from ._trajectory_context import TrajectoryContextMixin
-from ._trajectory_state import TrajectoryStateMixin
-from ._validation import check_array, check_choice, check_fitted, check_int
+from ._trajectory_context import ContextTable
+from ._trajectory_fit import TrainingSet, map_params
+from ._trajectory_state import TrajectoryCodec
+from ._validation import check_choice, check_fitted
 from .estimator import VQTAM
 from .fastpath import one_row_predict
-from .memory import (
-    choose_lag,
-    delay_embed,
-    prepare_sequences,
-    start_histories,
-)
 from .memory import history_length as _history_length
+from .memory import prepare_sequences, start_histories
 from .model_selection import TrajectoryScoreMixin
-from .rollout import check_history, rollout_delay_line
+from .rollout import check_histories, check_history, rollout_delay_line
 from .selected import SelectedTrajectory
-from .sizing import PAPER, PRESETS, data_sizes, sizing_hint
+from .sizing import PAPER, PRESETS, MapSizeWarning, map_size_problem, sizing_hint
 
 __all__ = [
     "PAPER",
     "PRESETS",
+    "MapSizeWarning",
     "SelectedTrajectory",
     "TrajectoryModel",
     "prepare_sequences",
@@ -65,9 +55,7 @@ __all__ = [
 _VQTAM_PARAMS = tuple(p for p in inspect.signature(VQTAM.__init__).parameters if p != "self")
 
 
-class TrajectoryModel(
-    TrajectoryContextMixin, TrajectoryStateMixin, TrajectoryScoreMixin, BaseEstimator
-):
+class TrajectoryModel(TrajectoryScoreMixin, BaseEstimator):
     """Learn sequences of states, predict the next one, reproduce them (eqs. 11-13).
 
     A scikit-learn estimator whose samples are whole trajectories: ``get_params``,
@@ -201,31 +189,18 @@ random_state
         """The VQTAM parameters given (not None), as passed to the constructor."""
         return {k: getattr(self, k) for k in _VQTAM_PARAMS if getattr(self, k) is not None}
 
-    # ------------------------------------------------------------------ training
-    def _resolve_lag(self, training: list[np.ndarray], cyclic: bool) -> int:
-        if self.lag is not None:
-            return check_int(self.lag, "lag", minimum=1)
-        if self.preset == "paper":
-            return 1
-        memory = check_int(self.memory, "memory", minimum=1)
-        return choose_lag(training, memory, cyclic)
-
-    def _resolve_params(self, n_pairs: int) -> dict[str, Any]:
-        given = self.params
-        if self.preset == "paper":
-            base = dict(PAPER)
-        else:
-            base = data_sizes(n_pairs, given.get("n_neurons"))
-        return {**base, **given}
-
-    def fit(self, trajectories, cyclic: bool = False) -> TrajectoryModel:
+    # ------------------------------------------------------------------ fitting
+    def fit(self, X, y=None, *, cyclic: bool = False) -> TrajectoryModel:
         """Train on one trajectory or several.
 
         Parameters
         ----------
-        trajectories : array_like, shape (n_states, n_dims), or list of such arrays
-            States in time order, radians for joint angles. Several trajectories are embedded
-            separately (no window crosses from one to the next) and learned in one map.
+        X : array_like, shape (n_states, n_dims), or list of such arrays
+            States in time order, radians for joint angles. Several trajectories
+            (demonstrations) are embedded separately (no window crosses from one to the next)
+            and learned in one map.
+        y : None
+            Ignored (scikit-learn's place for a target: the targets are the next states).
         cyclic : bool, default=False
             Closed trajectories: the successor of the last state is the first. A last state
             equal to the first (as in the paper's eights) is a repeat, not a transition.
@@ -233,25 +208,62 @@ random_state
         Returns
         -------
         self
+
+        Warns
+        -----
+        MapSizeWarning
+            The map is too small for the data (fewer neurons than training states, or a
+            quantisation error comparable to the spacing of successive inputs); the
+            message names the fix (:func:`vqtam.sizing.map_size_problem`).
         """
+        if isinstance(y, (bool, np.bool_)):
+            raise TypeError(
+                f"fit's second argument is y (ignored), got {y!r}: pass cyclic={y!r} by keyword"
+            )
         check_choice(self.preset, "preset", PRESETS)
-        memory, cyclic, seqs, training, _ = prepare_sequences(trajectories, self.memory, cyclic)
-        lag = self._resolve_lag(training, cyclic)
-        memory, cyclic, seqs, training, starts = prepare_sequences(seqs, memory, cyclic, lag)
-        x_in, x_out, seq, _ = delay_embed(seqs, memory, cyclic=cyclic, return_index=True, lag=lag)
-        self.context_scale_ = self._context_scale(x_in)
-        self.n_labels_ = len(seqs)
-        if self.context_scale_ is not None:
-            x_in = np.hstack([x_in, self.context_scale_ * np.eye(len(seqs))[seq]])
-        self.vqtam_params_ = self._resolve_params(len(x_in))
-        self.estimator_ = VQTAM(**self.vqtam_params_).fit(x_in, x_out)
-        self.lag_ = lag
-        self.n_history_ = _history_length(memory, lag)
-        self.n_dims_ = seqs[0].shape[1]
-        self.cyclic_ = cyclic
-        self.start_histories_ = starts
-        self.training_sequences_ = training
+        data = TrainingSet.build(X, self.memory, cyclic, self.lag, self.preset)
+        table = ContextTable.fit(self.context, data.x_in, len(data.sequences))
+        self.vqtam_params_ = map_params(self.preset, self.params, len(data.x_in))
+        x_in = table.training_columns(data.x_in, data.sequence)
+        self.estimator_ = VQTAM(**self.vqtam_params_).fit(x_in, data.x_out)
+        self.context_table_ = table
+        self.lag_ = data.lag
+        self.n_history_ = _history_length(data.memory, data.lag)
+        self.n_dims_ = self.n_features_in_ = data.n_dims
+        self.cyclic_ = data.cyclic
+        self.start_histories_ = data.starts
+        self.training_sequences_ = data.training
+        problem = map_size_problem(self)
+        if problem:
+            warnings.warn(problem, MapSizeWarning, stacklevel=2)
         return self
+
+    # ------------------------------------------------------------------ context (labels)
+    @property
+    def context_scale_(self) -> float | None:
+        """Scale of the one-hot context (None without context); see ``context_table_``."""
+        return self.context_table_.scale
+
+    @property
+    def n_labels_(self) -> int:
+        """Training trajectories, the labels of a context model."""
+        return self.context_table_.n_labels
+
+    def _context(self, label: Any) -> np.ndarray:
+        return self.context_table_.vector(label)
+
+    def _input(self, history: np.ndarray, label: Any) -> np.ndarray:
+        return self.context_table_.input(history, self.lag_, label)
+
+    def select(self, label: int) -> SelectedTrajectory:
+        """This model bound to one training trajectory (its context label).
+
+        The result has the model interface (``memory``, ``predict_next``, ``rollout``,
+        ``start_histories_``, ...) so that the robot loop and the study can drive it.
+        """
+        check_fitted(self, "estimator_")
+        self._context(label)  # validates
+        return SelectedTrajectory(self, int(label))
 
     # ------------------------------------------------------------------ prediction
     def _check_history(self, history, name: str = "history") -> np.ndarray:
@@ -273,20 +285,24 @@ random_state
         -------
         ndarray, shape (n_dims,)
         """
-        state = self.__dict__
-        if label is None and state.get("context_scale_", 0) is None and state.get("lag_") == 1:
+        table = self.__dict__.get("context_table_")
+        if label is None and table is not None and table.scale is None and self.lag_ == 1:
             one = one_row_predict(self.estimator_, history, self.n_history_)
             if one is not None:  # float64 (memory, n_dims), checked in one compiled call
                 return one
         h = self._check_history(history)
         return self.estimator_._predict_checked(self._input(h, label)[None, :])[0]
 
-    def predict(self, histories, label: int | None = None) -> np.ndarray:
-        """One-step predictions for many histories.
+    def predict(self, X, label: int | None = None) -> np.ndarray:
+        """One-step predictions for many histories, or for states held at rest.
 
         Parameters
         ----------
-        histories : array_like, shape (n, n_history_, n_dims)
+        X : array_like, shape (n, n_history_, n_dims) or (n, n_dims)
+            Histories, oldest row first (as for :meth:`predict_next`); or, 2-D, one state per
+            row, each read as the history of an arm held still there (the state repeated
+            n_history_ times): the scikit-learn reading, so that a ``Pipeline`` ending in
+            this model predicts (for ``memory=1`` it is eq. 13 itself).
         label : int, optional
             As in :meth:`predict_next`.
 
@@ -295,11 +311,7 @@ random_state
         ndarray, shape (n, n_dims)
         """
         check_fitted(self, "estimator_")
-        h = check_array(histories, "histories", ndim=3)
-        if h.shape[1:] != (self.n_history_, self.n_dims_):
-            raise ValueError(
-                f"histories must have shape (n, {self.n_history_}, {self.n_dims_}), got {h.shape}"
-            )
+        h = check_histories(X, self.n_history_, self.n_dims_, type(self).__name__)
         x = np.ascontiguousarray(h[:, ::-1, :][:, :: self.lag_].reshape(len(h), -1))
         ctx = self._context(label)
         x = np.hstack([x, np.tile(ctx, (len(x), 1))])
@@ -385,3 +397,44 @@ random_state
         )
         fast.x_in[self.memory * self.n_dims_ :] = context
         return fast
+
+    # ------------------------------------------------------------------ persistence
+    #: What a fitted model consists of, and how it is rebuilt (the .npz file and pickles).
+    codec = TrajectoryCodec
+
+    def _get_state(self) -> tuple[dict, dict]:
+        return self.codec.encode(self)
+
+    @classmethod
+    def _from_state(cls, meta: dict, arrays: dict) -> TrajectoryModel:
+        return cls.codec.decode(cls, meta, arrays)
+
+    def save(self, path) -> None:
+        """Save to ``path`` (.npz + JSON metadata, atomically); load with :func:`vqtam.load`."""
+        from .io import save_model
+
+        save_model(self, path)
+
+    def __getstate__(self) -> dict:
+        """A pickle holds what the .npz file holds; derived arrays are rebuilt on load."""
+        if "estimator_" not in self.__dict__:
+            return super().__getstate__()
+        meta, arrays = self._get_state()
+        return {"_vqtam_state": (meta, arrays), "_params": self.get_params(deep=False)}
+
+    def __setstate__(self, state: dict) -> None:
+        if "_vqtam_state" not in state:
+            super().__setstate__(state)
+            return
+        model = self._from_state(*state["_vqtam_state"])
+        self.__dict__.update(model.__dict__)
+        self.__dict__.update(state["_params"])  # random_state and arrays exactly as given
+
+    def __sklearn_tags__(self):
+        tags = super().__sklearn_tags__()
+        # The targets are the next states of X itself: y is not needed (and ignored).
+        tags.target_tags.required = False
+        # A winner-take-all map of states (see docs/core.md, "scikit-learn's checks").
+        tags.input_tags.sparse = False
+        tags.input_tags.allow_nan = False
+        return tags

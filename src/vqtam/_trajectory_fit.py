@@ -1,0 +1,97 @@
+"""The training set of :class:`vqtam.TrajectoryModel`: demonstrations -> delay-line pairs.
+
+:class:`TrainingSet` is the fitting room's first half: it checks ``fit``'s X as scikit-learn
+checks X, splits it into demonstrations, chooses the tap spacing (``lag``, from the data unless
+given) and embeds them (eq. 12). :func:`map_params` is the second: the map's parameters from
+the preset and the ones given. The class trains its map on the result.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ._validation import _sk_array, check_int
+from .memory import choose_lag, delay_embed, prepare_sequences
+from .sizing import PAPER, data_sizes
+
+__all__ = ["TrainingSet", "demonstrations", "map_params"]
+
+
+def demonstrations(X: Any) -> list[np.ndarray]:
+    """``fit``'s X as checked 2-D float64 trajectories: one array, or a list of them.
+
+    A list (or tuple) whose first entry is 2-D is a list of demonstrations; anything else is
+    one trajectory (n_states, n_dims), checked as scikit-learn checks X (2-D, real, finite,
+    not empty, not sparse), with its phrases ("Reshape your data", "0 sample(s)", ...).
+    """
+    if isinstance(X, (list, tuple)) and len(X) and np.ndim(X[0]) == 2:
+        return [_sk_array(s, f"X[{i}]") for i, s in enumerate(X)]
+    return [_sk_array(X, "X")]
+
+
+def _lag(lag: Any, preset: str, memory: Any, training: list[np.ndarray], cyclic: bool) -> int:
+    if lag is not None:
+        return check_int(lag, "lag", minimum=1)
+    if preset == "paper":
+        return 1
+    return choose_lag(training, check_int(memory, "memory", minimum=1), cyclic)
+
+
+@dataclass
+class TrainingSet:
+    """Demonstrations embedded for training.
+
+    Attributes
+    ----------
+    memory, lag : int
+        Taps of the delay line and their spacing (the fitted ``lag_``).
+    cyclic : bool
+    sequences : list of ndarray, shape (n_states, n_dims)
+        As given (a closing repeat still in place).
+    training : list of ndarray
+        The states learned (closing repeats removed when cyclic).
+    starts : list of ndarray, shape ((memory - 1) lag + 1, n_dims)
+        First window of each sequence.
+    x_in, x_out : ndarray, shape (n_pairs, memory * n_dims) and (n_pairs, n_dims)
+        The training pairs (eq. 12).
+    sequence : ndarray of int, shape (n_pairs,)
+        The demonstration each pair comes from (the context label).
+    """
+
+    memory: int
+    lag: int
+    cyclic: bool
+    sequences: list
+    training: list
+    starts: list
+    x_in: np.ndarray
+    x_out: np.ndarray
+    sequence: np.ndarray
+
+    @classmethod
+    def build(cls, X: Any, memory: Any, cyclic: Any, lag: Any, preset: str) -> TrainingSet:
+        """Check X, choose the lag (``lag`` None: from the data; 1 for the paper), embed."""
+        seqs = demonstrations(X)
+        memory, cyclic, seqs, training, _ = prepare_sequences(seqs, memory, cyclic)
+        lag = _lag(lag, preset, memory, training, cyclic)
+        memory, cyclic, seqs, training, starts = prepare_sequences(seqs, memory, cyclic, lag)
+        x_in, x_out, seq, _ = delay_embed(seqs, memory, cyclic=cyclic, return_index=True, lag=lag)
+        return cls(memory, lag, cyclic, seqs, training, starts, x_in, x_out, seq)
+
+    @property
+    def n_dims(self) -> int:
+        """Size of one state."""
+        return int(self.sequences[0].shape[1])
+
+
+def map_params(preset: str, given: dict[str, Any], n_pairs: int) -> dict[str, Any]:
+    """The VQTAM parameters: the preset's (the paper's, or sized from ``n_pairs``), ``given``
+    on top."""
+    if preset == "paper":
+        base = dict(PAPER)
+    else:
+        base = data_sizes(n_pairs, given.get("n_neurons"))
+    return {**base, **given}
