@@ -21,7 +21,9 @@ def test_fit_rollout_info(tmp_path, eight, capsys):
     capsys.readouterr()
     assert main(["info", str(model)]) == 0
     info = json.loads(capsys.readouterr().out)
-    assert info["memory"] == 2 and info["n_neurons"] == 50 and info["d_in"] == 12
+    # the library's default, TrajectoryModel(): 2 neurons per state of the 8-state eight
+    assert info["memory"] == 2 and info["n_neurons"] == 16 and info["d_in"] == 12
+    assert info["preset"] == "data"
 
 
 def test_rollout_from_an_initial_file_with_noise(tmp_path, eight):
@@ -98,3 +100,106 @@ def test_argument_types_are_checked(capsys):
         main(["fit", "x.csv", "--memory", "0", "-o", "m.npz"])
     assert exc.value.code == 2
     assert "expected a whole number >= 1" in capsys.readouterr().err
+
+
+def test_info_shows_every_fitted_setting(tmp_path, eight, capsys):
+    traj = write_trajectory(tmp_path / "eight.csv", eight)
+    model = tmp_path / "m.npz"
+    argv = ["fit", str(traj), "--cyclic", "--memory", "3", "--lag", "2", "-o", str(model)]
+    assert main([*argv, "--readout", "llm", "--n-neurons", "12"]) == 0
+    capsys.readouterr()
+    assert main(["info", str(model)]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["preset"] == "data" and info["memory"] == 3
+    assert (info["lag"], info["lag_fitted"], info["n_history"]) == (2, 2, 5)
+    assert info["output"] == "llm" and info["params"]["output"] == "llm"
+    assert (info["n_neurons"], info["d_in"], info["d_out"], info["n_dims"]) == (12, 18, 6, 6)
+    assert info["cyclic"] is True and info["context"] is None and info["training_states"] == [8]
+    assert info["map_size"] == "fits its data"  # a local-linear readout is not judged
+
+
+def test_the_papers_map_on_500_states_warns_on_stderr_in_one_line(tmp_path, capsys):
+    from vqtam import crossing_curve
+
+    traj = write_trajectory(tmp_path / "q.npy", crossing_curve("gerono", 500))
+    paper, data = tmp_path / "paper.npz", tmp_path / "data.npz"
+    assert main(["fit", str(traj), "--cyclic", "--preset", "paper", "-o", str(paper)]) == 0
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("warning: the map is too small")
+    assert "50 neurons for 500 training states" in err and "TrajectoryModel()" in err
+    assert main(["rollout", str(paper), "-o", str(tmp_path / "p.npy")]) == 0
+    done = capsys.readouterr()
+    assert done.out.startswith("wrote 500 states") and "warning: the map is too small" in done.err
+    path = np.load(tmp_path / "p.npy")
+    assert len(np.unique(path.round(9), axis=0)) < 50  # what the warning warns of
+    # the default is the data-sized map: no warning, every state reproduced
+    assert main(["fit", str(traj), "--cyclic", "-o", str(data)]) == 0
+    assert capsys.readouterr().err == ""
+    assert main(["rollout", str(data), "-o", str(tmp_path / "d.npy")]) == 0
+    assert capsys.readouterr().err == ""
+    assert len(np.unique(np.load(tmp_path / "d.npy").round(9), axis=0)) == 500
+
+
+@pytest.mark.parametrize("header", [True, False])
+def test_a_csv_is_read_whole_with_or_without_a_header(tmp_path, header, capsys):
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+    from hypothesis.extra.numpy import arrays
+
+    from vqtam.io import csv_has_header
+
+    @settings(max_examples=25, deadline=None)
+    @given(
+        arrays(
+            np.float64,
+            st.tuples(st.integers(1, 12), st.integers(1, 4)),
+            elements=st.floats(-1e3, 1e3, allow_nan=False),
+        )
+    )
+    def check(states):
+        path = tmp_path / "t.csv"
+        lines = [",".join(repr(float(v)) for v in row) for row in states]
+        if header:
+            lines.insert(0, ",".join(f"q{i}_rad" for i in range(states.shape[1])))
+        path.write_text("# a comment\n" + "\n".join(lines) + "\n", encoding="utf-8")
+        got, columns = read_trajectory(path)
+        np.testing.assert_array_equal(got, states)  # every row, the first one too
+        assert csv_has_header(path) is header
+        assert columns[0] == ("q0_rad" if header else "dim0")
+
+    check()
+    # the CLI says when it read a file without a header
+    traj = tmp_path / "eight.csv"
+    rows = [",".join(str(v) for v in r) for r in np.random.default_rng(0).normal(size=(9, 2))]
+    traj.write_text(("a,b\n" if header else "") + "\n".join(rows) + "\n", encoding="utf-8")
+    assert main(["fit", str(traj), "-o", str(tmp_path / "m.npz")]) == 0
+    err = capsys.readouterr().err
+    if header:
+        assert "no header" not in err
+    else:
+        assert f"note: {traj} has no header row: read all 9 rows as states" in err
+
+
+@pytest.mark.parametrize("verb", ["rollout", "reproduce"])
+def test_help_names_the_history_length_a_start_needs(verb, capsys):
+    with pytest.raises(SystemExit):
+        main([verb, "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert "MEMORY rows" not in text
+    assert "(memory - 1) * lag + 1 states" in text and "n_history" in text
+
+
+def test_an_initial_file_too_short_for_a_lag_spaced_model_says_how_many_rows(tmp_path, capsys):
+    from vqtam import crossing_curve
+
+    traj = write_trajectory(tmp_path / "q.npy", crossing_curve("gerono", 80))
+    model = tmp_path / "m.npz"
+    assert (
+        main(["fit", str(traj), "--cyclic", "--memory", "3", "--lag", "8", "-o", str(model)]) == 0
+    )
+    init = write_trajectory(tmp_path / "init.csv", crossing_curve("gerono", 80)[:3])
+    capsys.readouterr()
+    assert (
+        main(["rollout", str(model), "--initial", str(init), "-o", str(tmp_path / "o.csv")]) == 2
+    )
+    assert "the model needs the last 17 states" in capsys.readouterr().err

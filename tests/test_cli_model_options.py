@@ -21,10 +21,22 @@ def _fit(tmp_path, traj: np.ndarray, *options: str):
     return vqtam.load(out)
 
 
-def test_no_option_gives_the_papers_model_bit_for_bit(tmp_path, eight):
-    cli = _fit(tmp_path, eight, "--n-iter", "400")
-    lib = vqtam.TrajectoryModel.paper(memory=2, n_iter=400, init="sample", random_state=0)
+def test_no_option_gives_the_librarys_default_model_bit_for_bit(tmp_path, eight):
+    # One set of defaults: `vqtam fit` without options is TrajectoryModel() (seed 0).
+    cli = _fit(tmp_path, eight)
+    lib = vqtam.TrajectoryModel(random_state=0).fit(eight, cyclic=True)
+    assert cli.preset == "data"
+    assert {k: cli.vqtam_params_[k] for k in lib.vqtam_params_} == lib.vqtam_params_
+    assert cli.lag_ == lib.lag_
+    np.testing.assert_array_equal(cli.estimator_.weights_in_, lib.estimator_.weights_in_)
+    np.testing.assert_array_equal(cli.estimator_.weights_out_, lib.estimator_.weights_out_)
+
+
+def test_preset_paper_gives_the_papers_model_bit_for_bit(tmp_path, eight):
+    cli = _fit(tmp_path, eight, "--preset", "paper", "--n-iter", "400")
+    lib = vqtam.TrajectoryModel.paper(memory=2, n_iter=400, random_state=0)
     lib.fit(eight, cyclic=True)
+    assert cli.preset == "paper"
     assert {k: cli.vqtam_params_[k] for k in lib.vqtam_params_} == lib.vqtam_params_
     assert cli.lag_ == 1
     np.testing.assert_array_equal(cli.estimator_.weights_in_, lib.estimator_.weights_in_)
@@ -36,7 +48,7 @@ def test_preset_data_sizes_the_map_from_the_data_and_fits_a_dense_eight(tmp_path
     data = _fit(tmp_path, eight, "--preset", "data")
     assert data.vqtam_params_["n_neurons"] == 82  # 2 per training pair
     assert data.vqtam_params_["sigma0"] == 5.0
-    paper = _fit(tmp_path, eight)
+    paper = _fit(tmp_path, eight, "--preset", "paper")
     assert paper.vqtam_params_["n_neurons"] == 50
     cycle = eight[:-1]
 
@@ -58,7 +70,7 @@ def test_an_option_given_overrides_the_preset(tmp_path):
     m = _fit(tmp_path, _dense_eight(41), "--preset", "data", "--n-neurons", "30")
     assert m.vqtam_params_["n_neurons"] == 30
     assert m.vqtam_params_["sigma0"] == 5.0  # still the preset's
-    m = _fit(tmp_path, _dense_eight(20), "--sigma0", "3", "--n-iter", "300")
+    m = _fit(tmp_path, _dense_eight(20), "--preset", "paper", "--sigma0", "3", "--n-iter", "300")
     assert (m.vqtam_params_["sigma0"], m.vqtam_params_["n_neurons"]) == (3.0, 50)
 
 

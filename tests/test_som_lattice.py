@@ -45,3 +45,16 @@ def test_lattice_is_read_only():
 def test_bad_lattice(shape, topology, match):
     with pytest.raises((ValueError, TypeError), match=match):
         make_lattice(shape, topology)
+
+
+@pytest.mark.parametrize("shape, topology", [(300, "chain"), ((6, 5), "rect"), ((6, 5), "hex")])
+def test_a_lattice_pickles_as_its_recipe(shape, topology):
+    import pickle
+
+    lattice = make_lattice(shape, topology)
+    blob = pickle.dumps(lattice)
+    assert len(blob) < 1000  # not the (n, n) distances: 720 kB for the 300-neuron chain
+    back = pickle.loads(blob)
+    assert back.shape == lattice.shape and back.topology == topology
+    assert np.array_equal(back.sq_distances, lattice.sq_distances)
+    assert np.array_equal(back.positions, lattice.positions)

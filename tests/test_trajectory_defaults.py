@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 
 from conftest import joint_space_eight
 from vqtam import TrajectoryModel, crossing_curve, nrmse
-from vqtam.sizing import PAPER, data_sizes, sizing_hint
+from vqtam.sizing import PAPER, MapSizeWarning, data_sizes, map_size_problem, sizing_hint
 
 
 def rollout_error_deg(model, q, label=None):
@@ -114,3 +116,37 @@ def test_the_supervisors_early_novelty_stop_carries_the_hint():
         sup.check_setpoint(q[1], novelty=0.0)
     late = sup.check_setpoint(q[1], novelty=0.5)  # later in the run: no sizing advice
     assert late.reason == "novelty" and "too small" not in late.message
+
+
+def test_the_papers_map_on_500_states_warns_in_one_line_naming_the_fix():
+    # The reported case: 50 neurons for 500 states repeated one state 499 times, silently.
+    q = crossing_curve("gerono", 500)  # 500 distinct states, closed by a repeat
+    with pytest.warns(MapSizeWarning) as caught:
+        paper = TrajectoryModel.paper(random_state=0).fit(q, cyclic=True)
+    (w,) = [w for w in caught if w.category is MapSizeWarning]
+    text = str(w.message)
+    assert "\n" not in text and "50 neurons for 500 training states" in text
+    assert "TrajectoryModel()" in text and "n_neurons >= 1000" in text
+    assert map_size_problem(paper) == text
+    assert rollout_error_deg(paper, q) > 5
+
+
+def test_a_map_that_fits_its_data_does_not_warn(eight):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", MapSizeWarning)
+        TrajectoryModel.paper(random_state=0).fit(eight, cyclic=True)  # the paper's own case
+        TrajectoryModel(random_state=0).fit(crossing_curve("gerono", 200), cyclic=True)
+        # a local-linear readout interpolates between neurons: fewer than the states is fine
+        TrajectoryModel(n_neurons=20, output="llm", random_state=0).fit(
+            crossing_curve("gerono", 200), cyclic=True
+        )
+
+
+def test_a_coarse_map_warns_of_its_quantisation_error():
+    # Enough neurons, but trained too briefly to resolve the states: successive windows
+    # share winners. The quantisation error rule names it.
+    q = crossing_curve("gerono", 41)
+    with pytest.warns(MapSizeWarning, match="quantisation error .* against a spacing"):
+        TrajectoryModel(n_neurons=100, n_iter=10, init="uniform", random_state=0).fit(
+            q, cyclic=True
+        )

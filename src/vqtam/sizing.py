@@ -126,14 +126,22 @@ SPACING_FRACTION = 0.5
 def map_size_problem(model: Any) -> str:
     """One line naming what is too small in a fitted model's map, and the fix; "" if nothing.
 
-    The map is too small for its data when it has fewer neurons than training states (a
-    winner-take-all map then cannot give every state its own successor), or when its
-    quantisation error (mean distance of a training input to its winner, units of the
-    states) reaches :data:`SPACING_FRACTION` of the median distance between successive
-    training inputs x_in(t), x_in(t + 1) (eq. 12): successive windows then share a winner and
-    the rollout stands still or skips. Only the winner readout (eq. 10) is judged: its output
-    takes at most one value per neuron, where a local-linear readout (``output="llm"`` or
-    ``"ksom"``) interpolates between neurons and may use fewer.
+    The map is too small for its data when
+
+    - it has fewer neurons than training states: a winner-take-all map cannot give every
+      state its own successor;
+    - its quantisation error (mean distance of a training input to its winner) reaches
+      :data:`SPACING_FRACTION` of the median distance between successive training inputs
+      x_in(t), x_in(t + 1) (eq. 12): successive windows share a winner, and the rollout
+      stands still or skips there.
+
+    A map can still reproduce badly for other reasons (sigma0 too wide, too few epochs, a
+    memory too short for a crossing: :func:`sizing_hint` and docs/core.md's guide); these two
+    are what its size alone decides.
+
+    Only the winner readout (eq. 10) is judged: its output takes at most one value per
+    neuron, where a local-linear readout (``output="llm"`` or ``"ksom"``) interpolates between
+    neurons and may use fewer.
 
     Parameters
     ----------
@@ -150,12 +158,12 @@ def map_size_problem(model: Any) -> str:
         return ""
     n_states = int(sum(len(s) for s in seqs))
     n = int(est.lattice_.n_neurons)
-    steps = []
+    gaps = []
     for s in seqs:
         x_in, _ = delay_embed(s, model.memory, cyclic=model.cyclic_, lag=model.lag_)
-        steps.append(np.linalg.norm(np.diff(x_in, axis=0), axis=1))
-    steps = np.concatenate(steps)
-    spacing = float(np.median(steps)) if steps.size else 0.0
+        gaps.append(np.linalg.norm(np.diff(x_in, axis=0), axis=1))
+    gaps = np.concatenate(gaps)
+    spacing = float(np.median(gaps)) if gaps.size else 0.0
     qe = float(est.quantization_error_)
     problems = []
     if n < n_states:
@@ -170,5 +178,6 @@ def map_size_problem(model: Any) -> str:
     want = NEURONS_PER_STATE * n_states
     return (
         f"the map is too small for its data ({'; '.join(problems)}): the rollout will repeat "
-        f"or skip states; fit TrajectoryModel() (sized from the data) or n_neurons >= {want}"
+        f"or skip states; fit TrajectoryModel() (sized from the data), or give n_neurons >= "
+        f"{want} and n_iter >= {EPOCHS * n_states}"
     )

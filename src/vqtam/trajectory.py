@@ -58,10 +58,11 @@ _VQTAM_PARAMS = tuple(p for p in inspect.signature(VQTAM.__init__).parameters if
 class TrajectoryModel(TrajectoryScoreMixin, BaseEstimator):
     """Learn sequences of states, predict the next one, reproduce them (eqs. 11-13).
 
-    A scikit-learn estimator whose samples are whole trajectories: ``get_params``,
-    ``set_params`` and ``clone`` work, :meth:`score` is minus the one-step RMSE, and
-    :class:`vqtam.model_selection.LeaveOneDemonstrationOut` cross-validates over
-    demonstrations (see :mod:`vqtam.model_selection`).
+    A scikit-learn estimator (``check_estimator`` passes; docs/core.md): ``fit(X, y=None,
+    *, cyclic=...)`` takes a trajectory or a list of demonstrations, :meth:`score` is minus
+    the one-step RMSE, :class:`vqtam.model_selection.LeaveOneDemonstrationOut`
+    cross-validates over demonstrations, and in a ``Pipeline`` after a scaler
+    :func:`vqtam.rollout.rollout_pipeline` rolls out in the data's units.
 
     Parameters
     ----------
@@ -103,13 +104,16 @@ random_state
         States in a history: (memory - 1) lag_ + 1 (memory for consecutive taps).
     n_dims_ : int
         Size of one state (6 for the PUMA's joints).
+    n_features_in_ : int
+        The same, by scikit-learn's name (X's columns).
     start_histories_ : list of ndarray, shape (n_history_, n_dims)
         First window of each training sequence: the operator's initial state for a rollout.
     training_sequences_ : list of ndarray
         The sequences the model was trained on (closing repeats removed when cyclic).
     cyclic_ : bool
-    context_scale_ : float or None
-        Scale of the one-hot context (None without context).
+    context_table_ : ContextTable
+        The one-hot labels of the training trajectories (:mod:`vqtam._trajectory_context`);
+        ``context_scale_`` (None without context) and ``n_labels_`` read it.
 
     Examples
     --------

@@ -1,6 +1,7 @@
 """Core verbs: ``vqtam fit``, ``vqtam rollout``, ``vqtam info``.
 
-Trajectory files are CSV (a header row, one column per dimension, radians), .npy or .npz; see
+Trajectory files are CSV (one column per dimension, radians, under an optional header row: a
+CSV without one is read whole, and the verb says so on stderr), .npy or .npz; see
 :func:`vqtam.io.read_trajectory`.
 """
 
@@ -8,32 +9,45 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
 
+from ..sizing import MapSizeWarning, map_size_problem
 from . import CLIError
 from .types import finite_float, nonneg_float, nonneg_int, positive_int
 
-__all__ = ["register"]
+__all__ = ["INITIAL_HELP", "register"]
+
+#: ``--initial``'s help: the rows a start needs, which only the model file knows.
+INITIAL_HELP = (
+    "file whose last n_history rows start the {what}: the model's history, (memory - 1) "
+    "* lag + 1 states (2 for the paper's map, e.g. 17 for memory 3 at lag 8; `vqtam info "
+    "MODEL` prints n_history)"
+)
 
 
 def add_model_options(p: argparse.ArgumentParser) -> None:
     """Options shared by every verb that trains a TrajectoryModel.
 
-    ``--preset`` picks the defaults of the map's options (the paper's, or sized from the
-    data as the library's default ``TrajectoryModel()``); an option given overrides them.
+    ``--preset`` picks the defaults of the map's options: sized from the data as the
+    library's default ``TrajectoryModel()`` (``data``, the default of both), or the paper's
+    map, ``TrajectoryModel.paper()`` (``paper``); an option given overrides them.
     """
     g = p.add_argument_group(
-        "model (defaults: --preset paper; an option given overrides the preset)"
+        "model (defaults: --preset data, as TrajectoryModel(); an option given overrides "
+        "the preset)"
     )
     g.add_argument(
         "--preset",
-        choices=("paper", "data"),
-        default="paper",
-        help="paper: the paper's map (50 neurons, bubble, eta0 0.9, sigma0 25, T 5000, "
-        "consecutive taps); data: sized from the data as TrajectoryModel() is (2 neurons "
-        "per state, sigma0 5, 300 epochs, tap spacing chosen from the data) (paper)",
+        choices=("data", "paper"),
+        default="data",
+        help="data: sized from the data as TrajectoryModel() is (2 neurons per state, "
+        "sigma0 5, 300 epochs, tap spacing chosen from the data); paper: the paper's map, "
+        "TrajectoryModel.paper() (50 neurons, bubble, eta0 0.9, sigma0 25, T 5000, "
+        "consecutive taps), for its 8-state eights (data)",
     )
     g.add_argument("--memory", type=positive_int, default=2, help="n_theta, past states (2)")
     g.add_argument(
@@ -77,7 +91,7 @@ def add_model_options(p: argparse.ArgumentParser) -> None:
         help="local-linear readouts: project the input onto the neurons' local manifold "
         "(manifold)",
     )
-    g.add_argument("--init", default="sample", help="sample | uniform | pca (sample)")
+    g.add_argument("--init", default=None, help="sample | uniform | pca (sample)")
     g.add_argument("--seed", type=int, default=0, help="random_state (0)")
 
 
@@ -95,49 +109,67 @@ def model_params(args: argparse.Namespace) -> dict:
         "n_iter": args.n_iter,
         "output": args.readout,
         "projection": args.projection,
+        "init": args.init,
     }
     return {
         "preset": args.preset,
         "memory": args.memory,
-        "init": args.init,
         "random_state": args.seed,
         **{k: v for k, v in given.items() if v is not None},
     }
 
 
+def read_states(path: Path) -> np.ndarray:
+    """A trajectory file's states; a CSV without a header row is read whole, and said so."""
+    from ..io import csv_has_header, read_trajectory
+
+    states, _ = read_trajectory(path)
+    if path.suffix.lower() == ".csv" and not csv_has_header(path):
+        print(
+            f"note: {path} has no header row: read all {len(states)} rows as states",
+            file=sys.stderr,
+        )
+    return states
+
+
 def _cmd_fit(args: argparse.Namespace) -> int:
-    from ..io import read_trajectory
     from ..trajectory import TrajectoryModel
 
-    trajectories = [read_trajectory(p)[0] for p in args.trajectories]
+    trajectories = [read_states(p) for p in args.trajectories]
     try:
-        model = TrajectoryModel(**model_params(args)).fit(trajectories, cyclic=args.cyclic)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always", MapSizeWarning)
+            model = TrajectoryModel(**model_params(args)).fit(trajectories, cyclic=args.cyclic)
     except ValueError as exc:  # name the file, not the position in the list
         text = str(exc)
         for i, p in reversed(list(enumerate(args.trajectories))):
-            text = text.replace(f"trajectories[{i}]", str(p))
+            text = text.replace(f"trajectories[{i}]", str(p)).replace(f"X[{i}]", str(p))
         if text == str(exc) and len(args.trajectories) == 1:
             text = f"{args.trajectories[0]}: {text}"
         raise CLIError(text) from None
     model.save(args.output)
     est = model.estimator_
     print(
-        f"trained {est.lattice_.n_neurons} neurons on {len(trajectories)} trajectory(ies) "
-        f"of {model.n_dims_} dims, memory {model.memory}; quantisation error "
+        f"trained {est.lattice_.n_neurons} neurons ({model.preset} preset) on "
+        f"{len(trajectories)} trajectory(ies) of {model.n_dims_} dims, memory {model.memory}, "
+        f"lag {model.lag_} (history of {model.n_history_} states); quantisation error "
         f"{est.quantization_error_:.3g} (input units); saved {args.output}"
     )
+    for w in caught:
+        if issubclass(w.category, MapSizeWarning):
+            print(f"warning: {w.message}", file=sys.stderr)
     return 0
 
 
 def _cmd_rollout(args: argparse.Namespace) -> int:
-    from ..io import load, read_trajectory, write_trajectory
+    from ..io import load, write_trajectory
     from ..trajectory import TrajectoryModel
 
     model = load(args.model)
     if not isinstance(model, TrajectoryModel):
         raise CLIError(f"{args.model} holds a {type(model).__name__}, not a TrajectoryModel")
     if args.initial is not None:
-        initial, _ = read_trajectory(args.initial)
+        initial = read_states(args.initial)
         rows = getattr(model, "n_history_", model.memory)  # (memory - 1) lag + 1 states
         if initial.shape[0] < rows:
             raise CLIError(
@@ -150,6 +182,9 @@ def _cmd_rollout(args: argparse.Namespace) -> int:
         if args.start >= n_seq:
             raise CLIError(f"--start must be < {n_seq} (training sequences), got {args.start}")
         initial = model.start_histories_[args.start]
+    problem = map_size_problem(model)
+    if problem:
+        print(f"warning: {problem}", file=sys.stderr)
     steps = args.steps
     if steps is None:
         steps = len(model.training_sequences_[args.start if args.initial is None else 0])
@@ -166,20 +201,37 @@ def _cmd_rollout(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_info(args: argparse.Namespace) -> int:
-    from ..io import load
+def model_info(model) -> dict:
+    """Every fitted setting of a loaded model, for ``vqtam info`` (JSON-able).
 
-    model = load(args.model)
+    The delay line (memory, lag given and fitted, the history length a start needs), the
+    data (dimensions, cyclic, training states, context), the map (preset, readout, sizes,
+    training) and every parameter it was built with; ``map_size`` says whether the map is
+    large enough for its data (:func:`vqtam.sizing.map_size_problem`).
+    """
     est = getattr(model, "estimator_", model)
-    info = {
-        "kind": type(model).__name__,
-        "memory": getattr(model, "memory", None),
-        "n_dims": getattr(model, "n_dims_", None),
-    }
+    info = {"kind": type(model).__name__}
+    for key, attr in [
+        ("preset", "preset"),
+        ("memory", "memory"),
+        ("lag", "lag"),
+        ("lag_fitted", "lag_"),
+        ("n_history", "n_history_"),
+        ("n_dims", "n_dims_"),
+        ("cyclic", "cyclic_"),
+        ("context", "context"),
+        ("context_scale", "context_scale_"),
+        ("n_labels", "n_labels_"),
+    ]:
+        if hasattr(model, attr):
+            info[key] = getattr(model, attr)
+    if "memory" in info and "n_history" not in info:  # a model with consecutive taps
+        info["n_history"] = info["memory"]
     lattice = getattr(est, "lattice_", None)
     if lattice is not None:  # a map (VQTAM, TrajectoryModel); the baselines have none
         info.update(
             {
+                "output": est.output,
                 "n_neurons": int(lattice.n_neurons),
                 "lattice": list(lattice.shape),
                 "topology": lattice.topology,
@@ -194,7 +246,15 @@ def _cmd_info(args: argparse.Namespace) -> int:
         info["training_states"] = [len(s) for s in seqs]
     if hasattr(est, "get_params"):
         info["params"] = {k: v for k, v in est.get_params().items() if k != "winner_mask"}
-    print(json.dumps(info, indent=2, default=str))
+    if lattice is not None and seqs is not None:
+        info["map_size"] = map_size_problem(model) or "fits its data"
+    return info
+
+
+def _cmd_info(args: argparse.Namespace) -> int:
+    from ..io import load
+
+    print(json.dumps(model_info(load(args.model)), indent=2, default=str))
     return 0
 
 
@@ -204,8 +264,9 @@ def register(sub) -> None:
         "fit",
         help="train a TrajectoryModel on trajectory files",
         description="Train a TrajectoryModel (tapped delay line + VQTAM) on one or more "
-        "trajectories (CSV with a header row and one column per dimension in radians, "
-        ".npy or .npz) and save it.",
+        "trajectories (CSV with one column per dimension in radians under an optional header "
+        "row, .npy or .npz) and save it. Without options the model is the library's default, "
+        "TrajectoryModel(), sized from the data; --preset paper gives the paper's map.",
     )
     p.add_argument("trajectories", nargs="+", type=Path, metavar="TRAJ")
     p.add_argument("-o", "--output", required=True, type=Path, help="model file (.npz)")
@@ -227,7 +288,7 @@ def register(sub) -> None:
     p.add_argument(
         "--steps", type=nonneg_int, default=None, help="states to generate (default: length)"
     )
-    p.add_argument("--initial", type=Path, help="file whose last MEMORY rows start the rollout")
+    p.add_argument("--initial", type=Path, help=INITIAL_HELP.format(what="rollout"))
     p.add_argument(
         "--start", type=nonneg_int, default=0, help="training sequence to start from (0)"
     )

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from . import CLIError
+from .core import INITIAL_HELP
 from .plant_options import add_plant_options, make_plant_from_args
 from .supervisor_options import add_dense_options, add_supervisor_options, supervisor_from_args
 from .types import finite_float, gif_fps, nonneg_int, positive_int
@@ -298,7 +299,7 @@ def register(sub) -> None:
     p.add_argument("-o", "--output", required=True, type=Path, help="log file, .csv or .npz")
     p.add_argument("--steps", type=nonneg_int, help="setpoints (default: one lap)")
     p.add_argument("--start", type=nonneg_int, default=0, help="training sequence to start (0)")
-    p.add_argument("--initial", type=Path, help="file whose last MEMORY rows start the run")
+    p.add_argument("--initial", type=Path, help=INITIAL_HELP.format(what="run"))
     p.add_argument("--eight", metavar="NAME", help="report the NRMSE against this eight")
     add_plant_options(p)
     s = p.add_argument_group("supervisor")

@@ -36,7 +36,7 @@ from .files import (
     pid_alive,
 )
 from .models import FORMAT_NAME, FORMAT_VERSION, MODEL_KINDS, load, save_model
-from .trajectories import read_trajectory, write_trajectory
+from .trajectories import csv_has_header, read_trajectory, write_trajectory
 
 __all__ = [
     "FORMAT_NAME",
@@ -53,6 +53,7 @@ __all__ = [
     "check_output_path",
     "check_state",
     "clean_stale_temporaries",
+    "csv_has_header",
     "current_umask",
     "load",
     "parse_metadata",

@@ -1,4 +1,4 @@
-"""Reading and writing trajectories: CSV (with a header), ``.npy`` and ``.npz``."""
+"""Reading and writing trajectories: CSV (with or without a header row), ``.npy`` and ``.npz``."""
 
 from __future__ import annotations
 
@@ -29,13 +29,19 @@ def _read_csv(path: Path) -> tuple[np.ndarray, list[str]]:
     except csv.Error as exc:
         raise ValueError(f"{path} is not a readable CSV file ({_one_line(exc)})") from None
     if not rows:
-        raise ValueError(f"{path} is empty: expected a header row and one row per state")
-    header = [h.strip() for h in rows[0]]
+        raise ValueError(f"{path} is empty: expected one row per state (after a header row)")
+    if _all_numbers(rows[0]):  # no header: the first row is a state like the others
+        header = [f"dim{i}" for i in range(len(rows[0]))]
+        body, first = rows, 1
+    else:
+        header = [h.strip() for h in rows[0]]
+        body, first = rows[1:], 2
     data = []
-    for lineno, row in enumerate(rows[1:], start=2):
+    for lineno, row in enumerate(body, start=first):
         if len(row) != len(header):
             raise ValueError(
-                f"{path}, data row {lineno}: {len(row)} cells but the header has {len(header)}"
+                f"{path}, data row {lineno}: {len(row)} cells but the "
+                f"{'header' if first == 2 else 'first row'} has {len(header)}"
             )
         vals = []
         for col, cell in enumerate(row):
@@ -44,12 +50,33 @@ def _read_csv(path: Path) -> tuple[np.ndarray, list[str]]:
             except ValueError:
                 raise ValueError(
                     f"{path}, data row {lineno}, column {header[col]!r}: {cell!r} is not a "
-                    "number (expected one numeric column per dimension under a header row)"
+                    "number (expected one numeric column per dimension, under an optional "
+                    "header row)"
                 ) from None
         data.append(vals)
     if not data:
         raise ValueError(f"{path} has a header but no data rows")
     return check_array(np.array(data), f"trajectory in {path}"), header
+
+
+def _all_numbers(row: list[str]) -> bool:
+    try:
+        [float(cell) for cell in row]
+    except ValueError:
+        return False
+    return True
+
+
+def csv_has_header(path) -> bool:
+    """Whether a trajectory CSV starts with a header row (its first row is not all numbers).
+
+    :func:`read_trajectory` reads a CSV without one whole: every row is a state.
+    """
+    with open(path, newline="", encoding="utf-8") as fh:
+        for row in csv.reader(fh):
+            if row and not row[0].lstrip().startswith("#"):
+                return not _all_numbers(row)
+    return False
 
 
 def read_trajectory(path, key: str | None = None) -> tuple[np.ndarray, list[str]]:
@@ -58,8 +85,11 @@ def read_trajectory(path, key: str | None = None) -> tuple[np.ndarray, list[str]
     Parameters
     ----------
     path : path-like
-        ``.csv``: a header row, then one row per state and one numeric column per dimension
-        (lines starting with ``#`` are comments). ``.npy``: a 2-D array. ``.npz``: the array
+        ``.csv``: one row per state and one numeric column per dimension, under an optional
+        header row (lines starting with ``#`` are comments). A first row that is all
+        numbers is a state, not a header: a CSV without a header is read whole (every row
+        a state, columns ``dim0``, ``dim1``, ...), never shortened by its first row;
+        :func:`csv_has_header` tells which. ``.npy``: a 2-D array. ``.npz``: the array
         ``key`` (default ``"trajectory"``, or the only array in the file).
     key : str, optional
         Array name inside an .npz file.

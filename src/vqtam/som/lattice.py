@@ -46,6 +46,11 @@ class Lattice:
         """Number of neurons."""
         return int(self.positions.shape[0])
 
+    def __reduce__(self):
+        # A pickle holds the recipe, not the (n_neurons, n_neurons) distances: 8 MB for a
+        # 1000-neuron chain, rebuilt (and cached) by make_lattice on load.
+        return (make_lattice, (self.shape, self.topology))
+
     def are_neighbours(self, i: np.ndarray, j: np.ndarray) -> np.ndarray:
         """True where neurons ``i`` and ``j`` are adjacent (distance 1) on the lattice."""
         return np.abs(self.sq_distances[i, j] - 1.0) < 1e-9

@@ -27,12 +27,14 @@ between methods, memories, noise levels or neighbourhoods are paired.
 from __future__ import annotations
 
 import contextlib
+import warnings
 from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from ..sizing import MapSizeWarning
 from .protocol_measure import (
     BETWEEN_STATES,
     ORDER_TOLERANCE_FRACTION,
@@ -184,4 +186,8 @@ def fit_method(method: str, taught: np.ndarray, params: dict[str, Any], random_s
         model = cls.paper(**params, random_state=random_state)
     else:
         model = cls(memory=params["memory"])
-    return model.fit(taught, cyclic=True)
+    with warnings.catch_warnings():
+        # The sweeps train coarse maps on purpose (few epochs, small maps) and measure what
+        # they reproduce: the MapSizeWarning is what their tables show.
+        warnings.simplefilter("ignore", MapSizeWarning)
+        return model.fit(taught, cyclic=True)
