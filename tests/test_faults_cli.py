@@ -279,17 +279,17 @@ def test_complex_input_is_refused_everywhere_with_the_parameter_name():
     X = np.c_[np.sin(t), np.cos(t)]
     Z = X + 1j
     model = TrajectoryModel(n_neurons=6, n_iter=50).fit(X)
-    calls = {
-        "trajectories": lambda: TrajectoryModel(n_iter=50).fit(Z),
-        "history": lambda: model.predict_next(Z[:2]),
-        "initial_history": lambda: model.rollout(Z[:2], 3),
-        "y": lambda: delay_embed(Z, 2),
-        "desired": lambda: nrmse(Z, X),
-        "X": lambda: VQTAM(n_iter=50).fit(Z, X),
-    }
+    calls = [  # TrajectoryModel.fit's trajectories are scikit-learn's X
+        ("X", lambda: TrajectoryModel(n_iter=50).fit(Z)),
+        ("history", lambda: model.predict_next(Z[:2])),
+        ("initial_history", lambda: model.rollout(Z[:2], 3)),
+        ("y", lambda: delay_embed(Z, 2)),
+        ("desired", lambda: nrmse(Z, X)),
+        ("X", lambda: VQTAM(n_iter=50).fit(Z, X)),
+    ]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", np.exceptions.ComplexWarning)
-        for name, call in calls.items():
+        for name, call in calls:
             with pytest.raises(ValueError, match="complex") as info:
                 call()
             assert name.split("_")[0] in str(info.value), (name, info.value)
