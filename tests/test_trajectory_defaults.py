@@ -150,3 +150,19 @@ def test_a_coarse_map_warns_of_its_quantisation_error():
         TrajectoryModel(n_neurons=100, n_iter=10, init="uniform", random_state=0).fit(
             q, cyclic=True
         )
+
+
+@pytest.mark.parametrize("cyclic", [True, False])
+@pytest.mark.parametrize(("memory", "lag"), [(1, 1), (2, 1), (3, 2), (2, 5)])
+def test_the_input_gaps_are_those_of_the_embedding(cyclic, memory, lag):
+    from vqtam import delay_embed
+    from vqtam.sizing import _input_gaps
+
+    seq = np.random.default_rng(memory * 10 + lag).normal(size=(30, 3))
+    x_in, _ = delay_embed(seq, memory, cyclic=cyclic, lag=lag)
+    want = np.linalg.norm(np.diff(x_in, axis=0), axis=1)
+    got = _input_gaps(seq, memory, lag, cyclic)
+    # the same gaps between successive windows, then one more: the wrap back to the first
+    # window (cyclic), or to the last window, which has no successor to be a training pair
+    assert len(got) == len(want) + 1
+    assert np.allclose(got[: len(want)], want)

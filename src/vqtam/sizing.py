@@ -123,6 +123,21 @@ class MapSizeWarning(UserWarning):
 SPACING_FRACTION = 0.5
 
 
+def _input_gaps(seq: np.ndarray, memory: int, lag: int, cyclic: bool) -> np.ndarray:
+    """||x_in(t + 1) - x_in(t)|| for the windows of one sequence (eq. 12), from its steps.
+
+    Tap k of x_in(t + 1) - x_in(t) is the step theta(t + 1 - k lag) - theta(t - k lag), so the
+    squared gap is the sum of ``memory`` squared steps ``lag`` apart; no embedding is built.
+    """
+    if cyclic:
+        sq = np.sum((np.roll(seq, -1, axis=0) - seq) ** 2, axis=1)
+        return np.sqrt(sum(np.roll(sq, k * lag) for k in range(memory)))
+    sq = np.sum(np.diff(seq, axis=0) ** 2, axis=1)
+    span = (memory - 1) * lag
+    t = np.arange(span, len(sq))
+    return np.sqrt(sum(sq[t - k * lag] for k in range(memory)))
+
+
 def map_size_problem(model: Any) -> str:
     """One line naming what is too small in a fitted model's map, and the fix; "" if nothing.
 
@@ -148,8 +163,6 @@ def map_size_problem(model: Any) -> str:
     model : TrajectoryModel
         Fitted (``estimator_``, ``training_sequences_``, ``memory``, ``lag_``, ``cyclic_``).
     """
-    from .memory import delay_embed
-
     est = getattr(model, "estimator_", None)
     seqs = getattr(model, "training_sequences_", None)
     if est is None or not seqs or not hasattr(est, "lattice_"):
@@ -158,11 +171,7 @@ def map_size_problem(model: Any) -> str:
         return ""
     n_states = int(sum(len(s) for s in seqs))
     n = int(est.lattice_.n_neurons)
-    gaps = []
-    for s in seqs:
-        x_in, _ = delay_embed(s, model.memory, cyclic=model.cyclic_, lag=model.lag_)
-        gaps.append(np.linalg.norm(np.diff(x_in, axis=0), axis=1))
-    gaps = np.concatenate(gaps)
+    gaps = np.concatenate([_input_gaps(s, model.memory, model.lag_, model.cyclic_) for s in seqs])
     spacing = float(np.median(gaps)) if gaps.size else 0.0
     qe = float(est.quantization_error_)
     problems = []
