@@ -39,6 +39,12 @@ def test_y_is_scikit_learns_and_cyclic_is_a_keyword():
 def test_a_one_dimensional_x_is_refused_as_scikit_learn_refuses_it():
     with pytest.raises(ValueError, match="Reshape your data"):
         TrajectoryModel().fit(np.sin(np.linspace(0, 6, 30)))
+    # a list of 1-D arrays is not read as the rows of one trajectory
+    with pytest.raises(ValueError, match=r"X\[0\] must be a 2-D array.*Reshape your data"):
+        TrajectoryModel().fit([np.sin(np.linspace(0, 6, 30)), np.cos(np.linspace(0, 6, 30))])
+    # nested lists of numbers are one trajectory, as for any scikit-learn estimator
+    m = TrajectoryModel(random_state=0).fit([[0.0, 1.0], [1.0, 0.0], [0.0, -1.0], [-1.0, 0.0]])
+    assert m.n_dims_ == 2 and len(m.training_sequences_) == 1
     # a scalar signal is one column
     m = TrajectoryModel(random_state=0).fit(np.sin(np.linspace(0, 6, 30))[:, None])
     assert m.n_dims_ == 1

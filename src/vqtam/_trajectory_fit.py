@@ -23,11 +23,17 @@ __all__ = ["TrainingSet", "demonstrations", "map_params"]
 def demonstrations(X: Any) -> list[np.ndarray]:
     """``fit``'s X as checked 2-D float64 trajectories: one array, or a list of them.
 
-    A list (or tuple) whose first entry is 2-D is a list of demonstrations; anything else is
-    one trajectory (n_states, n_dims), checked as scikit-learn checks X (2-D, real, finite,
-    not empty, not sparse), with its phrases ("Reshape your data", "0 sample(s)", ...).
+    A list (or tuple) whose first entry is 2-D, or an array, is a list of demonstrations
+    (each must be 2-D: a list of 1-D arrays is refused, never read as the rows of one
+    trajectory); anything else (an array, nested lists of numbers) is one trajectory
+    (n_states, n_dims). Each is checked as scikit-learn checks X (2-D, real, finite, not
+    empty, not sparse), with its phrases ("Reshape your data", "0 sample(s)", ...).
     """
-    if isinstance(X, (list, tuple)) and len(X) and np.ndim(X[0]) == 2:
+    if (
+        isinstance(X, (list, tuple))
+        and len(X)
+        and (np.ndim(X[0]) == 2 or isinstance(X[0], np.ndarray))
+    ):
         return [_sk_array(s, f"X[{i}]") for i, s in enumerate(X)]
     return [_sk_array(X, "X")]
 
