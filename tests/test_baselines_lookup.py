@@ -9,6 +9,7 @@ from sklearn.exceptions import NotFittedError
 import vqtam
 from conftest import joint_space_eight
 from vqtam.baselines import LookupTable
+from vqtam.memory import GOAL_WINDOWS
 
 
 def _deg_nrmse(desired, retrieved):
@@ -236,7 +237,8 @@ def test_shapes(n_dims, memory, extra, n_steps, cyclic, seed):
     rng = np.random.default_rng(seed)
     traj = rng.normal(size=(memory + extra, n_dims))
     table = LookupTable(memory=memory).fit(traj, cyclic=cyclic)
-    n_pairs = len(traj) if cyclic else len(traj) - memory
+    # an open trajectory's goal is held: GOAL_WINDOWS * memory more windows end at it
+    n_pairs = len(traj) if cyclic else len(traj) - memory + GOAL_WINDOWS * memory
     assert table.windows_.shape == (n_pairs, memory * n_dims)
     start = table.start_histories_[0]
     assert start.shape == (memory, n_dims)

@@ -39,3 +39,20 @@ def test_the_verdict_is_computed_from_the_numbers(result):
     assert "Ranking by mean NRMSE" in text
     rows = headline(result)
     assert rows[0]["method"] == "VQTAM" and "±" in rows[0]["nrmse (mm)"]
+
+
+def test_a_grid_is_one_axes_with_one_line_per_kind_of_curve(result):
+    """The report is written in seconds (issue 18): a grid of every shape is one Axes with a
+    handful of lines (training, held-out, reproduction, starts, scale bars), not 30 Axes
+    of 11 lines each, and it is drawn once (no tight bounding box)."""
+    from vqtam.lfd.report import _grid_figure
+
+    fig = _grid_figure(result, "vqtam", 0)
+    assert len(fig.axes) == 1
+    assert len(fig.axes[0].lines) == 5
+
+
+def test_write_reports_progress_per_figure(result, tmp_path, capsys):
+    write_lfd_report(tmp_path / "lfd", result, progress=True)
+    err = capsys.readouterr().err
+    assert "LASA report" in err and "3/3" in err

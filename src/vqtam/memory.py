@@ -40,6 +40,7 @@ __all__ = [
     "delay_vector",
     "drop_closure",
     "history_length",
+    "hold_goal",
     "prepare_sequences",
     "start_histories",
 ]
@@ -92,6 +93,40 @@ def drop_closure(seq: np.ndarray, atol: float = CLOSURE_ATOL) -> np.ndarray:
 def history_length(memory: int, lag: int = 1) -> int:
     """States a window of ``memory`` taps spaced ``lag`` apart spans: (memory - 1) lag + 1."""
     return (int(memory) - 1) * int(lag) + 1
+
+
+#: Goal windows :func:`hold_goal` teaches per open sequence, in windows' lengths: enough
+#: copies of the final state that the all-goal window is learned, and learned by more than
+#: one training pair so that the map gives it a neuron of its own.
+GOAL_WINDOWS = 2
+
+
+def hold_goal(sequences: list[np.ndarray], n_history: int) -> list[np.ndarray]:
+    r"""Open sequences with their final state held: the goal becomes a fixed point.
+
+    An open trajectory ends at a goal theta(N); without more, no training pair says what
+    follows it, so a free-running delay line leaves the goal on whatever the nearest
+    prototype predicts. Repeating theta(N) ``GOAL_WINDOWS * n_history`` times teaches the
+    windows that end at the goal, down to the window made of the goal alone,
+
+    .. math:: [\boldsymbol\theta(N), \dots, \boldsymbol\theta(N)] \mapsto
+              \boldsymbol\theta(N),
+
+    so that the learned map (eq. 13) has a fixed point there: the closed loop arrives and
+    stays, as a time-indexed primitive reaches its goal and holds it.
+
+    Parameters
+    ----------
+    sequences : list of ndarray, shape (n_states, n_dims)
+    n_history : int
+        States in a window, (memory - 1) lag + 1 (:func:`history_length`).
+
+    Returns
+    -------
+    list of ndarray, shape (n_states + GOAL_WINDOWS * n_history, n_dims)
+    """
+    n = GOAL_WINDOWS * int(n_history)
+    return [np.vstack([s, np.repeat(s[-1:], n, axis=0)]) for s in sequences]
 
 
 def delay_vector(history: np.ndarray, lag: int = 1) -> np.ndarray:

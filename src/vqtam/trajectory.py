@@ -43,6 +43,7 @@ from .fastpath import one_row_predict
 from .memory import (
     choose_lag,
     delay_embed,
+    hold_goal,
     prepare_sequences,
     start_histories,
 )
@@ -238,6 +239,8 @@ random_state
         memory, cyclic, seqs, training, _ = prepare_sequences(trajectories, self.memory, cyclic)
         lag = self._resolve_lag(training, cyclic)
         memory, cyclic, seqs, training, starts = prepare_sequences(seqs, memory, cyclic, lag)
+        if not cyclic:  # the goal of an open trajectory is a fixed point of the map
+            seqs = hold_goal(seqs, _history_length(memory, lag))
         x_in, x_out, seq, _ = delay_embed(seqs, memory, cyclic=cyclic, return_index=True, lag=lag)
         self.context_scale_ = self._context_scale(x_in)
         self.n_labels_ = len(seqs)

@@ -30,7 +30,7 @@ import numpy as np
 from sklearn.base import BaseEstimator
 
 from .._validation import check_fitted
-from ..memory import delay_embed, delay_vector
+from ..memory import delay_embed, delay_vector, hold_goal
 from ..model_selection import TrajectoryScoreMixin
 from ..trajectory import prepare_sequences
 from ._common import DelayLineModel, restore_sequences, sequences_state
@@ -107,6 +107,8 @@ class LookupTable(TrajectoryScoreMixin, DelayLineModel, BaseEstimator):
         memory, cyclic, seqs, training, starts = prepare_sequences(
             trajectories, self.memory, cyclic
         )
+        if not cyclic:  # the goal of an open trajectory is where the table stays
+            seqs = hold_goal(seqs, memory)
         x_in, x_out = delay_embed(seqs, memory, cyclic=cyclic)
         self.windows_ = x_in
         self.successors_ = x_out

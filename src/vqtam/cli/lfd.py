@@ -71,7 +71,7 @@ def _cmd_bench_lfd(args: argparse.Namespace) -> int:
     from ..lfd.report import headline, write_lfd_report
 
     try:
-        write_lfd_report(out, result, command=_command(args))
+        write_lfd_report(out, result, command=_command(args), progress=not args.no_progress)
     except (OSError, ValueError) as exc:
         raise CLIError(str(exc).replace("report folder", "--out", 1)) from None
     rows = headline(result)

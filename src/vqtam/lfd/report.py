@@ -110,37 +110,66 @@ def _verdict(result: LfdResult) -> str:
     return "\n".join(lines)
 
 
+#: Length of the scale bar drawn in every cell of a reproduction grid, mm.
+_SCALE_MM = 10.0
+
+
 def _grid_figure(result: LfdResult, method: str, k: int):
+    """Every shape in its own cell of one Axes (one Axes, not 30: the grid renders in a
+    fraction of a second; each cell is scaled to fit and carries a 10 mm scale bar)."""
     from matplotlib.figure import Figure as MplFigure
 
     n = len(result.per_shape)
     cols = min(6, max(n, 3))
     rows = math.ceil(n / cols)
     fig = MplFigure(figsize=(2.6 * cols, 2.5 * rows + 1.0))
-    axes = fig.subplots(rows, cols, squeeze=False)
-    for ax in axes.flat[n:]:
-        ax.axis("off")
-    for ax, s in zip(axes.flat, result.per_shape, strict=False):
-        for y in s.train:
-            ax.plot(y[:, 0], y[:, 1], color="0.82", lw=0.8)
-        ax.plot(s.test[:, 0], s.test[:, 1], "k--", lw=1.0)
+    top = 1.0 - 1.0 / fig.get_figheight()  # room for the title, one inch
+    ax = fig.add_axes((0.01, 0.01, 0.98, top - 0.01))
+    ax.set_xlim(0.0, cols)
+    ax.set_ylim(-rows, 0.0)
+    ax.set_aspect("equal")
+    ax.axis("off")
+    gap = np.full((1, 2), np.nan)  # one line per kind of curve, the pieces split by NaN
+    train, test, reps, starts, bars = [], [], [], [], []
+    for c, s in enumerate(result.per_shape):
+        col, row = c % cols, c // cols
+        pts = np.vstack([*s.train, s.test])
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        scale = 0.72 / max(float(np.max(hi - lo)), 1e-9)  # cell units per mm
+        mid = 0.5 * (lo + hi)
+        centre = np.array([col + 0.5, -row - 0.55])
+
+        def place(y, mid=mid, scale=scale, centre=centre):
+            return (np.asarray(y) - mid) * scale + centre
+
+        train += [piece for y in s.train for piece in (place(y), gap)]
+        test += [place(s.test), gap]
         rep = s.reproductions.get(method)
         if rep is not None:
-            ax.plot(rep[:, 0], rep[:, 1], color=_colour(method, k), lw=1.4)
-            ax.plot(rep[0, 0], rep[0, 1], "o", color="k", ms=3)
+            # kept in the cell's box, so a diverged reproduction stays in its cell
+            box = np.array([[-0.49, -0.44], [0.49, 0.33]]) + centre
+            shown = np.clip(place(rep), box[0], box[1])
+            reps += [shown, gap]
+            starts.append(shown[0])
             title = f"{s.name}\nNRMSE {s.metrics[method]['nrmse']:.1f} mm"
         else:
             title = f"{s.name}\n(failed)"
-        ax.set_title(title, fontsize=8)
-        ax.set_aspect("equal", adjustable="datalim")
-        ax.tick_params(labelsize=6)
+        ax.text(col + 0.5, -row - 0.02, title, ha="center", va="top", fontsize=8)
+        x0, y0 = col + 0.06, -row - 0.95
+        bars += [np.array([[x0, y0], [x0 + _SCALE_MM * scale, y0]]), gap]
+        ax.text(x0, y0 + 0.02, f"{_SCALE_MM:g} mm", fontsize=6, color="0.3", va="bottom")
+    ax.plot(*np.vstack(train).T, color="0.82", lw=0.8)
+    ax.plot(*np.vstack(test).T, "k--", lw=1.0)
+    if reps:
+        ax.plot(*np.vstack(reps).T, color=_colour(method, k), lw=1.4)
+        ax.plot(*np.array(starts).T, "o", color="k", ms=3)
+    ax.plot(*np.vstack(bars).T, color="0.3", lw=1.5)
     fig.suptitle(
         f"{_label(method)}: held-out demonstration (black dashed) and its reproduction "
-        f"(colour) from its start (dot)\ngrey: the training demonstrations; millimetres",
+        f"(colour) from its start (dot)\ngrey: the training demonstrations; each cell scaled "
+        "to its shape (bar: 10 mm)",
         fontsize=10,
     )
-    top = 1.0 - 1.0 / fig.get_figheight()  # room for the title, one inch
-    fig.subplots_adjust(left=0.04, right=0.99, bottom=0.03, top=top, wspace=0.3, hspace=0.5)
     return fig
 
 
@@ -269,7 +298,19 @@ test on 6), never on demonstration 7; see docs/lfd.md.{skipped}""",
     return sections
 
 
-def write_lfd_report(out_dir, result: LfdResult, command: str | None = None) -> Path:
+def _render(figure: Figure) -> None:
+    """Render ``figure`` to PNG bytes in place, without the tight bounding box (every figure
+    here lays itself out: one more draw per figure would double the writing time)."""
+    import io
+
+    buf = io.BytesIO()
+    figure.figure.savefig(buf, format="png", dpi=figure.dpi)
+    figure.figure = buf.getvalue()
+
+
+def write_lfd_report(
+    out_dir, result: LfdResult, command: str | None = None, *, progress: bool = False
+) -> Path:
     """Write the LASA report folder (HTML, Markdown, PNG, CSV, JSON) atomically.
 
     Parameters
@@ -278,12 +319,19 @@ def write_lfd_report(out_dir, result: LfdResult, command: str | None = None) -> 
     result : LfdResult
     command : str, optional
         The command line that reproduces the run, printed in the report.
+    progress : bool, default=False
+        Show a progress bar (tqdm, standard error) over the figures as they are drawn.
 
     Returns
     -------
     pathlib.Path
     """
     sections = build_sections(result, command)
+    figures = [item for sec in sections for item in sec.items if isinstance(item, Figure)]
+    from tqdm.auto import tqdm
+
+    for fig in tqdm(figures, desc="LASA report", unit="figure", disable=not progress):
+        _render(fig)
     numbers = {
         "protocol": vars(result.protocol),
         "shapes": result.shapes,
