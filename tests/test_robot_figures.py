@@ -148,3 +148,44 @@ def test_figures_draw_any_arm_and_ask_for_it_beyond_six_joints(tmp_path):
     assert (tmp_path / "panda.png").stat().st_size > 1000
     fig = F.plot_states(eight.joints[:2], desired=eight, robot="Panda")
     assert len(fig.axes) == 2
+
+
+@pytest.mark.parametrize("name", ["Panda", "UR5", "Puma560"])
+def test_every_arm_is_drawn_to_its_tool_point(name):
+    """The drawn arm ends where fkine puts the tool (the Panda's hand is 0.103 m beyond its
+    last link frame, which the toolbox's own plot stops at), and moves with it."""
+    from matplotlib.figure import Figure
+
+    from vqtam.robot.arms import resolve_arm
+
+    robot = resolve_arm(name)
+    rng = np.random.default_rng(1)
+    fig = Figure()
+    ax = fig.add_subplot(projection="3d")
+    for k in range(2):
+        q = robot.qr if hasattr(robot, "qr") and k == 0 else rng.uniform(-1, 1, robot.n)
+        if k == 0:
+            arm = F.draw_arm(ax, q, robot)
+        else:
+            arm.q = q
+            arm.draw()
+        ends = [np.asarray(ln.get_data_3d())[:, -1] for ln in arm.links]
+        tool = np.asarray(robot.fkine(q).t)
+        assert np.allclose(ends[-1], tool, atol=1e-9), (name, ends[-1], tool)
+
+
+def test_run_plot_legend_is_beside_the_joint_traces():
+    """The joint legend lies outside the axes that hold the traces (the Panda's 7 joints and
+    the UR5's 6 fill the whole range of angles: inside, the legend covered some)."""
+    from vqtam.robot import ee_positions
+
+    nan = np.full(6, np.nan)
+    q = EIGHT.joints[1:]
+    log = ReproductionLog(
+        q, q, np.arange(8.0), *(np.full(8, 1e-5) for _ in range(4)), ee_positions(q),
+        EIGHT.joints[[7, 0]], "completed", "all 8 steps", 8, nan, nan, nan,
+    )  # fmt: skip
+    fig = F.plot_log(log, EIGHT)
+    fig.canvas.draw()
+    ax = fig.axes[-1]
+    assert ax.get_legend().get_window_extent().x0 >= ax.get_window_extent().x1

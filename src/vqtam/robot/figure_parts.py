@@ -13,7 +13,7 @@ import numpy as np
 
 from .._validation import check_array
 
-__all__ = ["draw_arm", "log_robot"]
+__all__ = ["ArmPlot", "draw_arm", "log_robot"]
 
 _ARM_COLOR = "#E16F6D"
 _DESIRED_COLOR = "0.25"
@@ -80,20 +80,74 @@ def log_robot(log: Any, robot: Any = None) -> Any:
         ) from None
 
 
+class ArmPlot:
+    """The toolbox's ``RobotPlot`` of an arm, drawn on to the tool point.
+
+    The toolbox draws the link frames of ``fkine_all``, which stop at the last link frame;
+    a model with a tool transform (the Panda's hand, 0.103 m) has its end effector beyond
+    it. This adds that last segment (and its shadow), so that every arm is drawn to the
+    point ``fkine`` reports. Set :attr:`q` and call :meth:`draw` to move it.
+
+    Attributes
+    ----------
+    plot : roboticstoolbox RobotPlot
+    links : list of matplotlib Line3D
+        The toolbox's link lines, then the tool segment (if the model has a tool offset).
+    """
+
+    def __init__(self, plot: Any, robot: Any, color: str, linewidth: float) -> None:
+        from .kinematics import _has_tool
+
+        self.plot, self.robot = plot, robot
+        self.hand = self.hand_shadow = None
+        if _has_tool(robot):
+            ax = plot.env.ax
+            (self.hand,) = ax.plot([], [], [], color=color, linewidth=linewidth)
+            if plot.shadow:
+                (self.hand_shadow,) = ax.plot([], [], [], color="0.8", linewidth=2)
+
+    @property
+    def q(self) -> np.ndarray:
+        return self.plot.q
+
+    @q.setter
+    def q(self, q) -> None:
+        self.plot.q = q
+
+    @property
+    def links(self) -> list:
+        return list(self.plot.links) + ([self.hand] if self.hand is not None else [])
+
+    def draw(self) -> None:
+        """Draw the links at :attr:`q`, then the segment from the last frame to the tool."""
+        self.plot.draw()
+        if self.hand is None:
+            return
+        q = np.asarray(self.plot.q, dtype=float)
+        last = np.asarray(self.robot.fkine_all(q)[-1].t, dtype=float)
+        tool = np.asarray(self.robot.fkine(q).t, dtype=float)
+        seg = np.vstack([last, tool])
+        self.hand.set_data_3d(seg[:, 0], seg[:, 1], seg[:, 2])
+        if self.hand_shadow is not None:
+            self.hand_shadow.set_data_3d(seg[:, 0], seg[:, 1], np.zeros(2))
+
+
 def draw_arm(
     ax, q, robot: Any = None, color: str = _ARM_COLOR, linewidth: float = 4.0, shadow: bool = True
-) -> Any:
-    """Draw the arm at ``q`` (n_joints,) radians into a 3-D axes with the toolbox's backend.
+) -> ArmPlot:
+    """Draw the arm at ``q`` (n_joints,) radians into a 3-D axes with the toolbox's backend,
+    on to the tool point of ``fkine`` (the Panda's hand included).
 
-    Returns the toolbox ``RobotPlot`` (set ``.q`` and call ``.draw()`` to move it).
+    Returns an :class:`ArmPlot` (set ``.q`` and call ``.draw()`` to move it).
     """
     from roboticstoolbox.backends.PyPlot import PyPlot
     from roboticstoolbox.backends.PyPlot.RobotPlot import RobotPlot
 
+    model = _robot(robot, _n_joints(q))
     env = PyPlot()  # a scene without a window: only its axes are used
     env.ax, env.fig, env.limits = ax, ax.figure, None
     plot = RobotPlot(
-        _robot(robot, _n_joints(q)),
+        model,
         env,
         readonly=True,
         display=True,
@@ -108,8 +162,9 @@ def draw_arm(
         },
         q=np.asarray(q, dtype=float),
     )
-    plot.draw()
-    return plot
+    arm = ArmPlot(plot, model, color, linewidth)
+    arm.draw()
+    return arm
 
 
 def _desired_points(desired: Any) -> tuple[np.ndarray | None, list[str]]:
@@ -177,6 +232,7 @@ def _frame_axes(ax, points: list[np.ndarray], robot: Any, view: tuple[float, flo
 
 
 def _arm_points(q: np.ndarray, robot: Any) -> np.ndarray:
-    from .kinematics import frame_origins
+    """The frame origins, then the tool point: what :func:`draw_arm` draws."""
+    from .kinematics import ee_positions, frame_origins
 
-    return frame_origins(q, robot)
+    return np.vstack([frame_origins(q, robot), ee_positions(q, robot)[None, :]])

@@ -301,7 +301,8 @@ def plot_log(log: Any, eight: Any = None, *, robot: Any = None, title: str | Non
             ax.plot(steps[1:], np.rad2deg(log.setpoints[:, j]), "x", color=colors[j], ms=5)
     ax.set_xlabel("step")
     ax.set_ylabel("joint angle (deg)")
-    ax.legend(fontsize=8, ncol=3, frameon=False)
+    # beside the axes, never on the traces (7 joints fill the whole range of angles)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     ax.set_title(
         "lines: measured, x: setpoints"
         + (", o: desired" if eight is not None else "")
