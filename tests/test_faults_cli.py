@@ -518,7 +518,6 @@ _CORE = {
     "select",
     "selectors",
     "tracemalloc",
-    "mujoco",
     "an",
     "the",
 }

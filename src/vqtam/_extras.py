@@ -22,6 +22,7 @@ EXTRAS: dict[str, tuple[tuple[str, str], ...]] = {
         ("rosbags", "rosbags"),
         ("matplotlib", "matplotlib"),
         ("PIL", "pillow"),
+        ("mujoco", "mujoco"),
     ),
     "study": (
         ("joblib", "joblib"),
@@ -71,11 +72,12 @@ def require(extra: str, what: str) -> None:
     what : str
         What needs it, for the message (``"vqtam teach"``, ``"vqtam.robot"``).
     """
-    missing = [dist for module, dist in packages(extra) if not _installed(module)]
+    brings = packages(extra)
+    missing = [dist for module, dist in brings if not _installed(module)]
     if missing:
         raise MissingExtra(
-            f"{what} needs the '{extra}' extra ({', '.join(missing)} not installed): "
-            f"pip install 'vqtam[{extra}]'"
+            f"{what} needs the '{extra}' extra ({', '.join(missing)} not installed; it "
+            f"brings {', '.join(dist for _, dist in brings)}): pip install 'vqtam[{extra}]'"
         )
 
 
