@@ -56,9 +56,15 @@ def e6_robustness(ctx: Context) -> Section:
         )
     return Section(
         "E6 - robustness to parametric changes",
-        f"**Robot.** Taught on the kinematic PUMA as in every experiment, reproduced on "
-        f"`DynamicPuma` (the toolbox's rigid-body dynamics at 1 kHz, computed-torque control "
-        f"that knows only the nominal robot) carrying each change; {s.n_dynamic_seeds} seeds "
+        "**Robot.** Taught on the kinematic PUMA as in every experiment, reproduced on "
+        + (
+            "`MujocoPuma` (the PUMA 560 in MuJoCo, inverse-dynamics servo on the encoder "
+            "readings that knows only the nominal robot)"
+            if getattr(s, "plant", "dynamic") == "mujoco"
+            else "`DynamicPuma` (the toolbox's rigid-body dynamics at 1 kHz, computed-torque "
+            "control that knows only the nominal robot)"
+        )
+        + f" carrying each change; {s.n_dynamic_seeds} seeds "
         f"per eight, {s.dynamic_steps} setpoints (one lap), {s.settle_time:g} s per setpoint "
         f"with the reference moving for {s.move_fraction:.0%} of it (the plant's default is "
         f"1 s and 70 %; the check table reruns some conditions with it on seed 0 of "

@@ -95,9 +95,10 @@ def summarize(
             row["whole_eight_pct"] = 100.0 * float(np.mean([r["whole_eight"] for r in recs]))
             row["in_order_mean"] = float(np.mean([r["in_order"] for r in recs]))
             if "between_states" in recs[0]:
-                row["between_states_pct"] = 100.0 * float(
-                    np.nanmean([r["between_states"] for r in recs])
-                )
+                # NaN for a run that made no step; NaN (no warning) if none made one
+                b = np.array([r["between_states"] for r in recs], dtype=float)
+                b = b[np.isfinite(b)]
+                row["between_states_pct"] = 100.0 * float(b.mean()) if b.size else np.nan
             if extra:
                 row.update(extra)
             rows.append(row)

@@ -179,6 +179,19 @@ _SHARE_CASES = (
 )
 
 
+def _stress_words(check: tuple, robot: list) -> str:
+    """One stress condition in words; a condition whose runs all stopped at their first
+    setpoint (a 10 kg payload trips the MuJoCo servo's following-error check) has no
+    retrieval to measure: it says so, not "+nan deg"."""
+    name, _, share, m, h, _ = check
+    if np.isfinite(m):
+        return f"{name}: {share:.0%} whole, retrieval {m:+.2f} ± {h:.2f} deg"
+    cond = name.split(": ", 1)[-1]
+    recs = [r for r in robot if r["condition"] == cond]
+    stopped = sum(1 for r in recs if r.get("n_steps", 1) == 0)
+    return f"{name}: no step made (stopped at the first setpoint in {stopped} of {len(recs)} runs)"
+
+
 def c6a_numbers(tables: dict, settings) -> dict:
     """C6a's named numbers: each robot condition and tracking-noise level, paired."""
     thr = float(settings.tracking_std_deg)
@@ -187,7 +200,8 @@ def c6a_numbers(tables: dict, settings) -> dict:
     for cond in settings.robot_conditions:
         if any(r["condition"] == cond.name for r in robot):
             share, m, h, ok = _robust_check(robot, "condition", cond.name, "nominal", thr)
-            checks.append((f"dynamic: {cond.name}", cond.in_rule, share, m, h, ok))
+            plant = getattr(settings, "plant", "dynamic")  # the plant the runs were on
+            checks.append((f"{plant}: {cond.name}", cond.in_rule, share, m, h, ok))
     track = tables.get("E6_tracking") or []
     if track:
         for std in settings.tracking_grid_deg:
@@ -208,11 +222,9 @@ def c6a_numbers(tables: dict, settings) -> dict:
         "n_dynamic_seeds": settings.n_dynamic_seeds,
         "settle_time": settings.settle_time,
         "_judged": "; ".join(f"{c[0]}: {c[2]:.0%}, {c[3]:+.2f} deg" for c in judged),
-        "_stress": "; ".join(
-            f"{c[0]}: {c[2]:.0%} whole, retrieval {c[3]:+.2f} ± {c[4]:.2f} deg" for c in stress
-        )
-        or "none",
+        "_stress": "; ".join(_stress_words(c, robot) for c in stress) or "none",
         "_worst": f"{max(meas):.2f}" if meas else "nan",
+        "_plant": "MuJoCo" if getattr(settings, "plant", "dynamic") == "mujoco" else "dynamic",
     }
 
 
@@ -240,11 +252,11 @@ register(
         ),
         otherwise="not reproduced",
         measured="{n_ok} of {n_judged} judged conditions pass; {_judged}",
-        details="Stress tests (reported, not judged): {_stress}. On the dynamic PUMA the "
+        details="Stress tests (reported, not judged): {_stress}. On the {_plant} PUMA the "
         "controller knows only the nominal robot; the joints it reaches are off by the "
         "gravity and friction it does not compensate (largest NRMSE of the measured joints "
         "{_worst} deg), and the map, fed those joints, still answers the learned setpoints. "
-        "The dynamic runs use {n_dynamic_seeds} seeds per eight, a settle time of "
+        "The {_plant} runs use {n_dynamic_seeds} seeds per eight, a settle time of "
         "{settle_time:g} s per setpoint (checked against 1 s in the report) and one lap; the "
         "paper's real-robot perturbations could not be tested.",
         protocol="crossing taught once",
