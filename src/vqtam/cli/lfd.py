@@ -75,7 +75,7 @@ def _cmd_bench_lfd(args: argparse.Namespace) -> int:
     except (OSError, ValueError) as exc:
         raise CLIError(str(exc).replace("report folder", "--out", 1)) from None
     rows = headline(result)
-    cols = ["method", "nrmse (mm)", "dtw (mm)", "final (mm)", "reached target"]
+    cols = ["method", "nrmse (mm)", "dtw (mm)", "final (mm)", "reached target", "within 1 mm"]
     widths = [max(len(c), *(len(str(r[c])) for r in rows)) for c in cols]
     print("  ".join(c.ljust(w) for c, w in zip(cols, widths, strict=True)))
     for r in rows:

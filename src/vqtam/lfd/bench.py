@@ -37,6 +37,9 @@ QUICK_SHAPES: tuple[str, ...] = ("Angle", "GShape", "Multi_Models_1", "Sine")
 #: A reproduction whose final-point error exceeds this (mm) did not reach the target.
 REACHED_MM = 5.0
 
+#: The stricter target of issue 18: the final point within this (mm) of the target.
+ARRIVED_MM = 1.0
+
 
 @dataclass(frozen=True)
 class LfdProtocol:
@@ -194,6 +197,7 @@ class LfdResult:
                 row[f"{metric}_median"] = float(np.median(ok)) if ok.size else float("nan")
             final = self.values(m, "final")
             row["reached"] = f"{int(np.sum(final <= REACHED_MM))}/{len(final)}"
+            row["arrived"] = f"{int(np.sum(final <= ARRIVED_MM))}/{len(final)}"
             row["best_nrmse"] = best[m]
             row["failed"] = int(np.sum(~np.isfinite(final)))
             fit = self.values(m, "fit_s") + self.values(m, "reproduce_s")

@@ -55,6 +55,7 @@ def headline(result: LfdResult) -> list[dict[str, Any]]:
                 f"({_fmt(r[f'{metric}_median'])})"
             )
         row["reached target"] = r["reached"]
+        row["within 1 mm"] = r["arrived"]
         row["best NRMSE on"] = r["best_nrmse"]
         row["ms per shape"] = f"{r['time_ms']:.0f}"
         rows.append(row)
