@@ -48,6 +48,8 @@ N_NEURONS, T_ONLINE = 50, 5000
 BATCH_SHAPE, BATCH_N, BATCH_EPOCHS = (20, 20), 100_000, 10
 # issue 12: the fused batch pass, seconds for 10 epochs (and >= 4x fastersom in the same run)
 BATCH_TARGETS = {"uniform": 0.10, "smooth delay vectors": 0.12}
+# issue 18: VQTAM.fit(algorithm="batch") within this factor of train_batch on the same data
+FIT_OVER_TRAIN = 1.15
 
 
 # ------------------------------------------------------------------------------ utilities
@@ -329,6 +331,17 @@ def bench_batch(table: Table, repeats: int, full: bool, SOM, MiniSom) -> dict:
                     f"<= {limit:.2f} s" + (" and >= 4x" if factor > 1 else ""),
                     "yes" if ok else "no",
                 )
+        # issue 18: the estimator's own work around the training (checks, the final winner
+        # pass for quantization_error_) within 15 % of the training itself
+        table.add(
+            f"batch training 20x20, 100,000 x 18 {label}: VQTAM.fit / train_batch",
+            f"{t_fit / t_train:.2f}x",
+            "train_batch (same data, same run)",
+            f"{t_train:.3f} s",
+            f"{t_fit / t_train:.2f}",
+            f"<= {FIT_OVER_TRAIN:.2f}x",
+            "yes" if t_fit <= FIT_OVER_TRAIN * t_train else "no",
+        )
         fastersom = dict(peers).get("fastersom SOM.fit (CPU)", np.nan)
         notes[label] = (t_train, t_cpu, limit, fastersom)
     return notes
