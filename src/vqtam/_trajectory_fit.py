@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 
 from ._validation import _sk_array, check_int
-from .memory import choose_lag, delay_embed, prepare_sequences
+from .memory import choose_lag, delay_embed, history_length, hold_goal, prepare_sequences
 from .sizing import PAPER, data_sizes
 
 __all__ = ["TrainingSet", "demonstrations", "map_params"]
@@ -84,6 +84,8 @@ class TrainingSet:
         memory, cyclic, seqs, training, _ = prepare_sequences(seqs, memory, cyclic)
         lag = _lag(lag, preset, memory, training, cyclic)
         memory, cyclic, seqs, training, starts = prepare_sequences(seqs, memory, cyclic, lag)
+        if not cyclic:  # the goal of an open trajectory is a fixed point of the map
+            seqs = hold_goal(seqs, history_length(memory, lag))
         x_in, x_out, seq, _ = delay_embed(seqs, memory, cyclic=cyclic, return_index=True, lag=lag)
         return cls(memory, lag, cyclic, seqs, training, starts, x_in, x_out, seq)
 
