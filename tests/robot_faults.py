@@ -2,7 +2,9 @@
 
 :class:`FaultDriver` wraps a simulated plant and records every call the loop makes, so a test
 can check what reached the arm after the fault; ``fault(driver, measurement)`` replaces the
-reading from read number ``at`` on (read 0 is the start when the loop moves there first).
+reading from read number ``at`` on (read 0 is the start when the loop moves there first). A
+read before the first command (the loop's reading of where the arm is, before the move to the
+start) is not numbered: it is healthy unless ``fault_where`` is set.
 :class:`Replay` is a perfect model of a cycle of states (its setpoints are known exactly).
 """
 
@@ -19,9 +21,10 @@ from vqtam.robot.files import journal_path
 class FaultDriver(Plant):
     """A plant whose readings turn faulty from read ``at`` on (``fault(driver, m) -> reading``)."""
 
-    def __init__(self, inner, fault=None, at=0):
-        self.inner, self.fault, self.at = inner, fault, at
+    def __init__(self, inner, fault=None, at=0, fault_where=False):
+        self.inner, self.fault, self.at, self.fault_where = inner, fault, at, fault_where
         self.reads = 0
+        self.where_reads = 0  # reads before the first command
         self.sent = []  # (read count when sent, setpoint) of every command / track
         self.holds = []
         self.readings = []  # every healthy reading returned
@@ -61,6 +64,10 @@ class FaultDriver(Plant):
 
     def read(self, timeout=None):
         m = self.inner.read(timeout)
+        if not self.sent:  # where the arm is, before anything was sent
+            self.where_reads += 1
+            self.where_q = np.array(m.q, dtype=float)
+            return self.fault(self, m) if self.fault_where else m
         r = self.reads
         self.reads += 1
         if self.fault is None or r < self.at:
@@ -113,7 +120,12 @@ def check_stop(log, path, driver, reason, step, after=0):
     assert driver.sent_after_fault() == after
     assert len(driver.holds) == 1
     assert np.array_equal(driver.holds[0], log.held_setpoint)
-    safe = log.setpoints[-1] if log.n_steps else driver.sent[0][1]
+    if log.n_steps:
+        safe = log.setpoints[-1]
+    elif log.stop_message.startswith("at the start"):  # the start not reached: where it was
+        safe = driver.where_q
+    else:
+        safe = driver.sent[0][1]
     assert np.allclose(log.held_setpoint, safe, rtol=0, atol=1e-12)
     disk = read_log(path)
     assert disk.stop_reason == reason and disk.stop_step == step

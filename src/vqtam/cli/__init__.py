@@ -82,9 +82,11 @@ def main(argv: list[str] | None = None) -> int:
         return _error(args.verb, "input nested too deeply to process")
     except (ValueError, TypeError, OSError, OverflowError) as exc:
         return _error(args.verb, str(exc))
-    except KeyboardInterrupt:
-        print(f"vqtam {args.verb}: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:  # SIGINT, or SIGTERM/SIGHUP during a run (robot.signals)
+        signum = getattr(exc, "signum", 2)
+        name = getattr(exc, "name", "interrupted")
+        print(f"vqtam {args.verb}: {'interrupted' if signum == 2 else name}", file=sys.stderr)
+        return 128 + signum
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -21,6 +21,7 @@ from .log import ReproductionLog
 from .loop_end import finish_run
 from .loop_start import approach_start, reading_q, reading_qd
 from .plant import Plant
+from .signals import StopSignal, signals_deferred, stop_on_signals
 from .supervisor import Stop, Supervisor
 from .watchdog import Watchdog
 
@@ -83,7 +84,14 @@ def _watchdog_messages(reader: Watchdog, sup: Supervisor) -> tuple[str, str]:
     return late, stuck
 
 
-def run_loop(
+def run_loop(**kwargs: Any) -> ReproductionLog:
+    """The one read -> update -> write cycle of every reproduction (:func:`_run_loop`), with
+    SIGTERM and SIGHUP taken as a stop like Ctrl-C (:mod:`vqtam.robot.signals`)."""
+    with stop_on_signals():
+        return _run_loop(**kwargs)
+
+
+def _run_loop(
     *,
     model: Any,
     plant: Plant,
@@ -151,7 +159,13 @@ def run_loop(
     late, stuck = _watchdog_messages(reader, sup)
     try:
         if move_to_start:
-            stop, rejected_m, qd0 = approach_start(reader, plant, sup, history, late, stuck)
+            start = approach_start(reader, plant, sup, history, late, stuck)
+            stop, rejected_sp, rejected_m = (
+                start.stop,
+                start.rejected_setpoint,
+                start.rejected_measurement,
+            )
+            qd0, last_safe = start.qd0, start.last_safe
         if journal is not None:
             journal.start(history)
         ref = None
@@ -217,9 +231,10 @@ def run_loop(
                         journal_ok = False
                 times[k] = (m.timestamp, perf() - t0, *step_times[1:])
                 n_done = k + 1
-    except KeyboardInterrupt:
-        interrupted = True
-        stop = Stop("interrupted", f"KeyboardInterrupt after {n_done} {unit}s")
+    except KeyboardInterrupt as exc:
+        interrupted = exc if isinstance(exc, StopSignal) else True
+        what = exc.name if isinstance(exc, StopSignal) else "KeyboardInterrupt"
+        stop = Stop("interrupted", f"{what} after {n_done} {unit}s")
     except Exception as exc:  # a fault of the supervisor itself must still hold the arm
         stop = Stop("supervisor_error", f"{unit} {n_done}: {type(exc).__name__}: {exc}")
     finally:
@@ -233,20 +248,21 @@ def run_loop(
             "completed",
             f"{done_message}; largest tracking error {np.rad2deg(worst):.3f} deg",
         )
-    return finish_run(
-        plant=plant,
-        stop=stop,
-        n_done=n_done,
-        last_safe=last_safe,
-        setpoints=setpoints,
-        measured=measured,
-        times=times,
-        history=history,
-        rejected_sp=rejected_sp,
-        rejected_m=rejected_m,
-        info=info,
-        journal=journal,
-        log_path=log_path,
-        interrupted=interrupted,
-        hold=reader.hold,
-    )
+    with signals_deferred():  # a SIGTERM now is delivered once the log is safe
+        return finish_run(
+            plant=plant,
+            stop=stop,
+            n_done=n_done,
+            last_safe=last_safe,
+            setpoints=setpoints,
+            measured=measured,
+            times=times,
+            history=history,
+            rejected_sp=rejected_sp,
+            rejected_m=rejected_m,
+            info=info,
+            journal=journal,
+            log_path=log_path,
+            interrupted=interrupted,
+            hold=reader.hold,
+        )

@@ -31,14 +31,17 @@ def finish_run(
     info: dict,
     journal: LogJournal | None,
     log_path,
-    interrupted: bool,
+    interrupted: bool | BaseException,
     hold=None,
 ) -> ReproductionLog:
     """End a run of :func:`reproduce` or :func:`vqtam.robot.reproduce_dense`.
 
-    Holds the last safe setpoint unless the run completed, computes the end-effector path,
-    builds the log, writes it atomically (keeping the journal if that fails) and re-raises a
-    KeyboardInterrupt that arrived during the run, after the log is safe.
+    Holds the last safe setpoint unless the run completed (or nothing was sent: a start
+    refused before the first command leaves ``last_safe`` NaN and the arm untouched),
+    computes the end-effector path, builds the log, writes it atomically (keeping the journal
+    if that fails) and re-raises a KeyboardInterrupt (or the
+    :class:`~vqtam.robot.signals.StopSignal` given as ``interrupted``) that arrived during the
+    run, after the log is safe.
 
     ``times`` has columns timestamp, step, model, supervisor and plant time (s); the arrays
     are cut to the ``n_done`` complete steps. ``hold(setpoint) -> None or why not`` holds the
@@ -47,7 +50,9 @@ def finish_run(
     nj = setpoints.shape[1]
     held = np.full(nj, np.nan)
     message = stop.message
-    if stop.reason != "completed":
+    if stop.reason != "completed" and not np.all(np.isfinite(last_safe)):
+        message += "; not held: nothing was sent to the arm"
+    elif stop.reason != "completed":
         try:
             why = (hold or plant.hold)(last_safe)
             if why:
@@ -102,6 +107,8 @@ def finish_run(
             journal.close(remove=False)  # keep the journal: it holds every step
             raise
         journal.close(remove=True)
+    if isinstance(interrupted, BaseException):
+        raise interrupted  # a StopSignal (SIGTERM, SIGHUP), once the log is safe
     if interrupted:
         raise KeyboardInterrupt
     return log

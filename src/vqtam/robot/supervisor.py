@@ -86,7 +86,7 @@ from .motion_rules import MotionRules
 from .obstacles import Obstacle, parse_obstacle
 from .rules import STOP_REASONS, Stop, parse_reading, resolve_speed
 from .setpoint_rules import SetpointRules
-from .thresholds import check_positive, resolve_echo, resolve_novelty, resolve_step
+from .thresholds import check_positive, check_qlim, resolve_echo, resolve_novelty, resolve_step
 
 __all__ = ["PUMA560_JOINT_SPEED", "STOP_REASONS", "Stop", "Supervisor"]
 
@@ -302,7 +302,7 @@ class Supervisor(SetpointRules, MotionRules):
             of the speed rule on setpoints).
         """
         self.n_joints_ = int(plant.n_joints)
-        qlim = np.array(plant.qlim, dtype=float)
+        qlim = check_qlim(plant.qlim, self.n_joints_)  # NaN, inf, empty: refused
         if self.limit_margin is None:
             self.qlim_ = None
         else:

@@ -16,6 +16,7 @@ import numpy as np
 __all__ = [
     "ECHO_READINGS_AUTO",
     "check_positive",
+    "check_qlim",
     "resolve_echo",
     "resolve_novelty",
     "resolve_step",
@@ -30,6 +31,42 @@ def check_positive(value: Any, name: str) -> np.ndarray:
     arr = np.asarray(value, dtype=float)
     if arr.ndim > 1 or not np.all(np.isfinite(arr)) or np.any(arr <= 0):
         raise ValueError(f"{name} must be a positive number or one per joint, got {value!r}")
+    return arr
+
+
+def check_qlim(qlim: Any, n_joints: int, owner: str = "plant.qlim") -> np.ndarray:
+    """The joint limits of a plant as a (2, n_joints) float array, radians, or a ValueError.
+
+    Every limit must be a finite number and each lower limit below its upper one: a NaN
+    (which compares False with everything) would otherwise switch the joint-limit rule off
+    for its joint without a word, and an infinite one leaves nothing to keep a margin from.
+    """
+    try:
+        arr = np.array(qlim, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(
+            f"{owner} must be numbers, shape (2, {n_joints}), got {qlim!r} ({exc})"
+        ) from None
+    if arr.shape != (2, n_joints):
+        raise ValueError(
+            f"{owner} must have shape (2, {n_joints}) (lower, upper limit per joint, rad), got "
+            f"an array of shape {arr.shape}"
+        )
+    bad = np.argwhere(~np.isfinite(arr))
+    if bad.size:
+        row, j = bad[0]
+        side = ("lower", "upper")[row]
+        raise ValueError(
+            f"{owner}: joint {j + 1}'s {side} limit is {arr[row, j]}, expected a finite angle "
+            "(rad); a non-finite limit would switch the joint-limit rule off"
+        )
+    inverted = np.flatnonzero(arr[0] >= arr[1])
+    if inverted.size:
+        j = inverted[0]
+        raise ValueError(
+            f"{owner}: joint {j + 1}'s limits [{np.rad2deg(arr[0, j]):.2f}, "
+            f"{np.rad2deg(arr[1, j]):.2f}] deg are empty, expected lower < upper"
+        )
     return arr
 
 

@@ -43,12 +43,24 @@ class Servo:
         return np.round(counts) / self._cpr
 
     def _hold_here(self, duration: float = 0.3) -> None:
-        """Brake: hold the reference at the encoders' reading for ``duration`` seconds."""
+        """Brake: hold the reference at the encoders' reading for ``duration`` seconds.
+
+        A held arm feels no contact forces: MuJoCo's constraint solver is off while it is held
+        (contacts are still detected, and their distances recorded in ``min_distance``), so an
+        arm stopped inside an obstacle is not thrown out of it by the penetration it was
+        stopped for (issue 16: a start inside a sphere threw the "held" arm 72 deg).
+        """
         n = max(1, round(duration / self.dt))
         here = self._enc.copy()
         self._ref = here
         zeros = np.zeros((n, self._n))
-        self._run(np.repeat(here[None, :], n, axis=0), zeros, zeros, check=False)
+        opt = self.model.opt
+        flags = int(opt.disableflags)
+        opt.disableflags = flags | int(self._mj.mjtDisableBit.mjDSBL_CONSTRAINT)
+        try:
+            self._run(np.repeat(here[None, :], n, axis=0), zeros, zeros, check=False)
+        finally:
+            opt.disableflags = flags
 
     def _run(self, qr, qdr, qddr, check: bool = True) -> None:
         """Servo the arm along a reference (n, n_joints) each: rad, rad/s, rad/s^2.
