@@ -76,7 +76,7 @@ def add_plant_options(p: argparse.ArgumentParser) -> None:
         default="Puma560",
         metavar="NAME",
         help=f"the arm: {', '.join(ARM_NAMES)} (default Puma560; the dynamic plant needs a "
-        "model with masses: Puma560, Panda, UR3, UR5, UR10, Stanford)",
+        "model with plausible masses: Puma560, Panda, UR3, UR5, UR10)",
     )
     g.add_argument(
         "--plant",

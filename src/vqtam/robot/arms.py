@@ -6,7 +6,8 @@ error. Two kinds of names, matched without regard to case:
 
 - ``"Puma560"``, ``"Panda"``, ``"UR5"``, ...: the toolbox's standard-DH models
   (``roboticstoolbox.models.DH``), built from parameters in code, so they never need a file or
-  the network; the Puma560, Panda, UR3/5/10 and Stanford models carry dynamic parameters too;
+  the network; the Puma560, Panda, UR3/5/10 models carry plausible dynamic parameters too
+  (:func:`vqtam.robot.arm_check.check_dynamics`: the Stanford and IRB140 ones are refused);
 - ``"urdf:Puma560"``, ``"urdf:Panda"``, ``"urdf:LBR"``: the toolbox's URDF models whose
   description ships with ``rtb-data`` (read from the installed package, offline). The toolbox's
   UR and Kinova URDF models fetch their description from the network on first use; they are
@@ -45,7 +46,8 @@ DH_ARMS: dict[str, str] = {
     "KR5": "KUKA KR5, 6 joints (kinematics, limits)",
     "IRB140": "ABB IRB 140, 6 joints (kinematics, limits)",
     "LWR4": "KUKA LWR 4, 7 joints (kinematics, limits)",
-    "Stanford": "Stanford arm, 6 joints, joint 3 prismatic (kinematics, dynamics)",
+    "Stanford": "Stanford arm, 6 joints, joint 3 prismatic (kinematics; its dynamic "
+    "parameters are refused: link 2's centre of mass 1.05 m from a 0.15 m link)",
     "Mico": "Kinova Mico, 6 joints (kinematics)",
     "Jaco": "Kinova Jaco, 6 joints (kinematics)",
     "Sawyer": "Rethink Sawyer, 7 joints (kinematics)",

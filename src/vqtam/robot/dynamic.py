@@ -44,6 +44,7 @@ from typing import Any
 import numpy as np
 
 from .._validation import check_array, check_choice, check_real
+from .arm_check import check_dynamics
 from .arms import ArmUnavailableError, arm_name, joint_limits, nominal_pose, resolve_arm
 from .plant import Measurement, PhysicsPlant, check_reference
 from .rigid_body import (  # perturbed_*: re-exported, their home before the split
@@ -164,8 +165,9 @@ class DynamicArm(PhysicsPlant):
             raise ArmUnavailableError(
                 f"robot {self.robot_name!r} has no dynamic parameters (every link mass is "
                 "zero); use a kinematic plant or a model with masses (Puma560, Panda, UR3, UR5, "
-                "UR10, Stanford)"
+                "UR10)"
             )
+        check_dynamics(model, self.robot_name)  # masses, inertias, centres of mass: or refused
         if not hasattr(model, "payload") or not hasattr(model, "nofriction"):
             raise ArmUnavailableError(
                 f"robot {self.robot_name!r}: the dynamic plant needs a toolbox DHRobot "
