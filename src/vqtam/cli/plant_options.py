@@ -60,10 +60,36 @@ def make_plant_from_args(args: argparse.Namespace, q0):
             raise CLIError("--robot-file needs --plant mujoco")
         from ..robot.mujoco import plant_from_file
 
+        _refuse_for_file(args)
         kw = _plant_kwargs(args, q0)
         keep = ("settle_time", "random_state", "record", "max_following_error_deg", "q0")
-        return plant_from_file(args.robot_file, **{k: kw[k] for k in keep})
+        keep += ("obstacles", "clearance")
+        return plant_from_file(
+            args.robot_file,
+            package_path=getattr(args, "package_path", None) or (),
+            **{k: kw[k] for k in keep},
+        )
     return make_plant(args.plant, robot=args.robot, **_plant_kwargs(args, q0))
+
+
+#: Options the MuJoCo plant of a --robot-file cannot apply: (attribute, flag, default).
+_NOT_FOR_FILES = (
+    ("payload", "--payload", 0.0),
+    ("mass_error_pct", "--mass-error-pct", 0.0),
+    ("inertia_error_pct", "--inertia-error-pct", 0.0),
+    ("friction", "--friction", False),
+    ("torque_scale", "--torque-scale", 1.0),
+)
+
+
+def _refuse_for_file(args: argparse.Namespace) -> None:
+    """A plant option the file's arm would drop is one line, never silently ignored."""
+    for attr, flag, default in _NOT_FOR_FILES:
+        if getattr(args, attr, default) != default:
+            raise CLIError(
+                f"{flag} is not applied to a --robot-file arm (its masses, friction and torque "
+                "limits are the file's); edit the file, or drop the option"
+            )
 
 
 def add_plant_options(p: argparse.ArgumentParser) -> None:
@@ -97,6 +123,14 @@ def add_plant_options(p: argparse.ArgumentParser) -> None:
         type=Path,
         metavar="FILE",
         help="mujoco: simulate the arm of this URDF or MJCF file instead of the PUMA 560",
+    )
+    g.add_argument(
+        "--package-path",
+        type=Path,
+        action="append",
+        metavar="DIR",
+        help="--robot-file: a folder holding the ROS packages its package:// paths name "
+        "(repeatable; the file's own folders are searched after)",
     )
     g.add_argument(
         "--tracking-std-deg",

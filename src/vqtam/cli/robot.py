@@ -140,12 +140,27 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     steps = args.steps
     if steps is None:
         steps = len(seqs[args.start]) if seqs else 8
-    supervisor = supervisor_from_args(args, obstacles, n_joints)
     start = np.asarray(initial)[-1]
-    # start the simulated arm at the initial state (reproduce() reports a malformed one,
-    # e.g. a model trained on another arm's joints)
-    plant = make_plant_from_args(args, start if start.shape == (n_joints,) else None)
     meta = {"model_path": str(args.model), "plant_name": args.plant, "robot": robot}
+    if getattr(args, "robot_file", None) is not None:
+        # the file's arm: its joints count, its name is logged (the plant starts at the
+        # initial state when it fits the file's joints and limits)
+        plant = make_plant_from_args(args, None)
+        n_joints, robot = plant.n_joints, plant.robot_name
+        if start.shape == (n_joints,):
+            try:
+                plant.reset(start)
+            except ValueError:
+                pass  # reproduce() refuses the start, naming the joint
+        meta.update(robot=robot, robot_file=str(args.robot_file), joints=plant.joint_names)
+        if args.package_path:
+            meta["package_path"] = [str(p) for p in args.package_path]
+        supervisor = supervisor_from_args(args, obstacles, n_joints)
+    else:
+        supervisor = supervisor_from_args(args, obstacles, n_joints)
+        # start the simulated arm at the initial state (reproduce() reports a malformed one,
+        # e.g. a model trained on another arm's joints)
+        plant = make_plant_from_args(args, start if start.shape == (n_joints,) else None)
     eight = eight_for(robot, args.eight) if args.eight else None
     if eight is not None:
         meta["eight"] = eight.name

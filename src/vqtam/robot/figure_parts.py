@@ -69,7 +69,10 @@ def log_robot(log: Any, robot: Any = None) -> Any:
     """
     if robot is not None:
         return _robot(robot, log.n_joints)
-    name = log.meta.get("robot") if isinstance(log.meta, dict) else None
+    meta = log.meta if isinstance(log.meta, dict) else {}
+    if meta.get("robot_file"):
+        return _file_robot(meta, log.n_joints)
+    name = meta.get("robot")
     if name is None:
         return _robot(None, log.n_joints)
     try:
@@ -78,6 +81,26 @@ def log_robot(log: Any, robot: Any = None) -> Any:
         raise ValueError(
             f"the log's arm {name!r} cannot be drawn ({exc}); pass robot= (--robot NAME)"
         ) from None
+
+
+def _file_robot(meta: dict, n_joints: int) -> Any:
+    """The toolbox model of the URDF a log was run on (``meta["robot_file"]``)."""
+    from pathlib import Path
+
+    path = Path(str(meta["robot_file"]))
+    if path.suffix.lower() != ".urdf":
+        raise ValueError(
+            f"the log's arm is the MJCF file {path.name}, which has no toolbox model to draw; "
+            "pass robot= (--robot NAME) for an arm with the same joints"
+        )
+    if not path.is_file():
+        raise ValueError(f"the log's arm file {path} does not exist; pass robot= (--robot NAME)")
+    from .mujoco.packages import toolbox_robot
+
+    robot = toolbox_robot(path, meta.get("package_path") or ())
+    if robot.n != n_joints:
+        raise ValueError(f"the log has {n_joints} joints but {path.name} has {robot.n}")
+    return robot
 
 
 def draw_arm(

@@ -70,7 +70,12 @@ def finish_run(
         robot = plant.robot
     except Exception:
         robot = None
-    if robot is not None:  # the arm's name, for figures drawn from the log (robot-arms)
+    file_arm = getattr(plant, "robot_file", None)
+    if file_arm is not None:  # a URDF/MJCF arm: its name, file and joints (issue 16)
+        info.setdefault("robot", str(getattr(plant, "robot_name", file_arm)))
+        info.setdefault("robot_file", str(file_arm))
+        info.setdefault("joints", list(getattr(plant, "joint_names", [])))
+    elif robot is not None:  # the arm's name, for figures drawn from the log (robot-arms)
         from .arms import arm_name
 
         info.setdefault("robot", arm_name(robot))

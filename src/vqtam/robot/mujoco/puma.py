@@ -9,6 +9,7 @@ MujocoPlant`; :func:`plant_from_file` does the same for a URDF or MJCF file.
 from __future__ import annotations
 
 import functools
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -184,22 +185,75 @@ def _copy(model: Any) -> Any:
     return copy.copy(model)
 
 
-def plant_from_file(path, **params: Any) -> MujocoPlant:
+def plant_from_file(path, *, package_path=(), **params: Any) -> MujocoPlant:
     """A :class:`MujocoPlant` for the arm of a URDF or MJCF file (its own model as nominal).
 
     An MJCF file's actuators must be one torque motor per joint; a file without actuators (a
     URDF) gets one per joint. ``torque_limits`` (N m, default 100 per joint) clip the servo;
-    the other keyword arguments are :class:`MujocoPlant`'s. The file is loaded by
-    :func:`~vqtam.robot.mujoco.model.load_model_file` (one-line errors).
+    ``obstacles`` (specs or :class:`~vqtam.robot.obstacles.Obstacle`) and ``clearance`` (m)
+    are added as for :class:`MujocoPuma`; the other keyword arguments are
+    :class:`MujocoPlant`'s. The file is loaded by
+    :func:`~vqtam.robot.mujoco.model.load_model_file` (one-line errors; ``package://`` paths
+    resolved from ``package_path`` and the file's folders). Every joint must have a range in
+    the file (an MJCF hinge without one would get [0, 0]): a joint without one is refused in
+    one line naming it. A URDF's arm also gets its toolbox model (``robot``: the supervisor's
+    collision checks, the log's end-effector path, the figures); an MJCF arm has none.
+
+    The plant's ``robot_name`` is the file's model name, ``joint_names`` its joints'.
     """
     import mujoco
 
-    spec = load_model_file(path)
+    spec = load_model_file(path, package_path)
     limits = params.pop("torque_limits", 100.0)
+    obstacles = params.pop("obstacles", ())
+    clearance = check_real(params.pop("clearance", 0.05), "clearance", low=0.0)
+    if obstacles:
+        from .geoms import add_obstacles
+
+        add_obstacles(spec, obstacles, clearance)
     if not spec.actuators:
         for j in spec.joints:
             act = spec.add_actuator(name=f"motor_{j.name}", target=j.name)
             act.trntype = mujoco.mjtTrn.mjTRN_JOINT
             act.gainprm[0] = 1.0
     model = spec.compile()
-    return MujocoPlant(model, spec.compile(), limits, **params)
+    names = _check_ranges(model, path)
+    nominal = load_model_file(path, package_path)  # the controller's: no obstacles
+    if not nominal.actuators:
+        for j in nominal.joints:
+            act = nominal.add_actuator(name=f"motor_{j.name}", target=j.name)
+            act.trntype = mujoco.mjtTrn.mjTRN_JOINT
+            act.gainprm[0] = 1.0
+    robot = params.pop("robot", None)
+    if robot is None and Path(path).suffix.lower() == ".urdf":
+        from .packages import toolbox_robot
+
+        try:
+            robot = toolbox_robot(path, package_path)
+        except Exception:  # kinematics the toolbox cannot read: run without them
+            robot = None
+        if robot is not None and robot.n != model.nu:
+            robot = None
+    plant = MujocoPlant(model, nominal.compile(), limits, robot=robot, **params)
+    plant.robot_name = str(spec.modelname or Path(path).stem)
+    plant.joint_names = names
+    plant.robot_file = str(Path(path))
+    return plant
+
+
+def _check_ranges(model: Any, path) -> list[str]:
+    """The joints' names; a joint without a range in the file is refused (ValueError)."""
+    import mujoco
+
+    names = []
+    for j in range(model.njnt):
+        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) or f"joint {j + 1}"
+        lo, hi = model.jnt_range[j]
+        if not model.jnt_limited[j] or not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
+            raise ValueError(
+                f"model file {Path(path).name}: joint {name!r} has no range (limited="
+                f"{bool(model.jnt_limited[j])}, range [{lo:g}, {hi:g}]); give it "
+                'range="LOWER UPPER" in the file: the supervisor needs its limits'
+            )
+        names.append(name)
+    return names
