@@ -19,7 +19,13 @@ import sys
 __all__ = ["CLIError", "build_parser", "main"]
 
 # Modules that contribute verbs, in the order they appear in ``vqtam --help``.
-_VERB_MODULES = ("vqtam.cli.core", "vqtam.cli.robot", "vqtam.cli.lfd", "vqtam.cli.study")
+_VERB_MODULES = (
+    "vqtam.cli.core",
+    "vqtam.cli.robot",
+    "vqtam.cli.robot_xml",
+    "vqtam.cli.lfd",
+    "vqtam.cli.study",
+)
 
 
 class CLIError(Exception):

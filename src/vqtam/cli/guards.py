@@ -28,6 +28,7 @@ VERB_EXTRAS = {
     "teach": "robot",
     "reproduce": "robot",
     "plot": "robot",
+    "robot-xml": "robot",
     "paper": "study",
     "bench-lfd": "lfd",
 }

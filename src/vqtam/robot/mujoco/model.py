@@ -60,6 +60,7 @@ __all__ = [
     "load_model_file",
     "puma560_model",
     "puma560_spec",
+    "write_mjcf",
 ]
 
 #: Maximum joint torques of the PUMA 560, N m, joints 1-6: Armstrong, Khatib and Burdick, "The
@@ -153,7 +154,7 @@ def puma560_spec(
     spec.option.gravity = np.asarray(robot.gravity, dtype=float)
     # link 1 hangs from the world body: its contacts with world obstacles must count
     spec.option.disableflags |= int(mj.mjtDisableBit.mjDSBL_FILTERPARENT)
-    spec.option.integrator = mj.mjtIntegrator.mjINT_EULER
+    spec.option.integrator = mj.mjtIntegrator.mjINT_IMPLICITFAST  # as MuJoCo Menagerie
 
     meshes = _mesh_dir() if geometry else None
     if geometry:
@@ -224,6 +225,8 @@ def puma560_spec(
         act.forcerange = [-tau[i], tau[i]]
         act.forcelimited = True
         parent, T_parent = body, F
+    for i in range(1, len(robot.links)):  # adjacent links never collide (they share a joint)
+        spec.add_exclude(bodyname1=f"link{i}", bodyname2=f"link{i + 1}")
     if obstacles:
         add_obstacles(spec, obstacles, float(clearance))
     return spec
@@ -280,8 +283,47 @@ def puma560_model(**params: Any) -> Any:
     return model
 
 
-def load_model_file(path) -> Any:
+def write_mjcf(path, **params: Any) -> Path:
+    """Write the MuJoCo PUMA 560 the plant simulates as an MJCF file a viewer can open.
+
+    ``params`` are :func:`puma560_spec`'s (payload, friction, obstacles, ...); the meshes are
+    written inline, so the file needs nothing beside it. Open it with MuJoCo's viewer
+    (``python -m mujoco.viewer --mjcf FILE``) or ``mujoco.MjModel.from_xml_path``. Written
+    atomically (a temporary file, then a rename).
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+    """
+    import os
+    import tempfile
+
+    out = Path(path)
+    if out.suffix.lower() not in (".xml", ".mjcf"):
+        raise ValueError(f"the MJCF file must end in .xml or .mjcf, got {str(out)!r}")
+    spec = puma560_spec(**params)
+    spec.compile()
+    text = spec.to_xml()
+    fd, tmp = tempfile.mkstemp(dir=out.parent if str(out.parent) else ".", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        mask = os.umask(0)
+        os.umask(mask)
+        os.chmod(tmp, 0o666 & ~mask)  # a file for people: the usual permissions, not 0600
+        os.replace(tmp, out)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return out
+
+
+def load_model_file(path, package_path=()) -> Any:
     """A ``mujoco.MjSpec`` from a URDF or MJCF file.
+
+    ``package://`` paths are resolved first (:func:`~vqtam.robot.mujoco.packages.
+    resolve_packages`: ``package_path``, then the file's folders).
 
     Raises
     ------
@@ -298,7 +340,13 @@ def load_model_file(path) -> Any:
     if not p.is_file():
         raise FileNotFoundError(f"model file {p} does not exist")
     try:
-        spec = mj.MjSpec.from_file(str(p))
+        text = p.read_text(errors="replace")
+        if "package://" in text:
+            from .packages import resolve_packages
+
+            spec = mj.MjSpec.from_string(resolve_packages(p, package_path))
+        else:
+            spec = mj.MjSpec.from_file(str(p))
         spec.compile()  # surfaces missing meshes and massless bodies now, not mid-run
     except ValueError as exc:
         reason = " ".join(str(exc).replace("Error:", "").split())

@@ -17,7 +17,8 @@ Every physics step (``dt``, 1 ms: the 1 kHz control step) runs
    :math:`\tau = M_0(\tilde q)(\ddot q_r + K_d(\dot q_r - \tilde{\dot q}) + K_p(q_r - \tilde q))
    + c_0 + g_0`, evaluated by ``mj_inverse`` on the nominal model, clipped at the published
    torque limits (:data:`~vqtam.robot.mujoco.model.PUMA_TORQUE_LIMITS`);
-5. ``mj_step2``: integrate (Euler, joint damping implicit).
+5. ``mj_step2``: integrate (``implicitfast``: joint damping and the other velocity-dependent
+   forces but the Coriolis terms implicit, as MuJoCo Menagerie's arms).
 
 A command moves the reference from the last setpoint to the new one along a quintic during
 ``move_fraction * settle_time`` and holds it for the rest (as :class:`vqtam.robot.DynamicPuma`).
