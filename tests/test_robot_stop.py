@@ -14,6 +14,8 @@ import time
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from robot_faults import FaultDriver, Replay
 from vqtam.robot import (
@@ -28,6 +30,7 @@ from vqtam.robot import (
 from vqtam.robot.files import journal_path
 from vqtam.robot.kinematics import arm_points, puma560
 from vqtam.robot.loop_start import start_path
+from vqtam.robot.supervisor import PUMA560_JOINT_SPEED
 
 EIGHT = get_eight("vertical_gerono")
 DEG = np.pi / 180
@@ -130,6 +133,26 @@ def test_start_path_is_one_setpoint_when_already_there():
     sup.reset(KinematicPuma(0.0), None, EIGHT.cycle[0], None)
     path = start_path(sup, EIGHT.cycle[0], EIGHT.cycle[0], 1.0)
     assert path.shape == (1, 6) and np.array_equal(path[0], EIGHT.cycle[0])
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.lists(st.floats(-3, 3), min_size=6, max_size=6),
+    st.lists(st.floats(-3, 3), min_size=6, max_size=6),
+    st.floats(0.1, 30),
+    st.one_of(st.none(), st.floats(0.01, 2.0)),
+)
+def test_start_path_keeps_every_step_within_the_bounds(here, start, step_deg, period):
+    here, start = np.array(here), np.array(start)
+    sup = Supervisor(max_joint_step=step_deg * DEG, max_joint_speed=PUMA560_JOINT_SPEED)
+    sup.reset(KinematicPuma(0.0), None, start, None)
+    path = start_path(sup, here, start, period)
+    bound = np.full(6, step_deg * DEG)
+    if period is not None:
+        bound = np.minimum(bound, PUMA560_JOINT_SPEED * period)
+    steps = np.abs(np.diff(np.vstack([here, path]), axis=0))
+    assert np.array_equal(path[-1], start) and np.all(steps <= bound)
+    assert len(path) <= max(1, int(np.ceil(np.max(np.abs(start - here) / bound)))) + 1
 
 
 def test_a_faulty_reading_of_where_the_arm_is_stops_before_anything_is_sent():
