@@ -195,7 +195,6 @@ def model_file(tmp_path_factory):
     return model
 
 
-@pytest.mark.kernels
 @pytest.mark.skipif(not hasattr(signal, "SIGHUP"), reason="POSIX signals")
 @pytest.mark.parametrize("sig", ["SIGTERM", "SIGHUP"])
 def test_a_stop_signal_holds_the_arm_and_writes_the_log(sig, model_file, tmp_path):
