@@ -4,22 +4,39 @@ While a reproduction runs with a ``log_path``, every complete step is appended a
 ``<log_path>.journal.csv`` (the CSV log format of :mod:`vqtam.robot.logfile`, ``stop_reason``
 ``"incomplete"``, ``stop_step`` -1); when the run ends the log is written and the journal
 removed. After a crash the journal holds every step that completed; :func:`read_log` reads it.
+
+One live run per log. The journal is created exclusively (:func:`vqtam.io.safe.create_exclusive`:
+``O_CREAT | O_EXCL | O_NOFOLLOW``, under a temporary name, locked with ``flock``, then linked
+into place), and holds its lock while the run lives. A second run with the same log finds the
+lock taken and refuses in one line (:class:`JournalBusy`), leaving the live journal alone. A
+journal whose lock is free is a dead run's (the lock dies with its process, however it was
+killed): it is replaced, as the run that left it can no longer finish it. A symbolic link, a
+FIFO or anything but a regular file at the journal's path is refused, never followed or
+waited on. Closing removes the journal only if it is still this run's file (same inode).
 """
 
 from __future__ import annotations
 
 import contextlib
 import csv
+import fcntl
 import math
 import os
+import re
+import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from ..io.safe import open_existing
 from .logfile import _columns, _header, _row, _to_json
 
-__all__ = ["LogJournal", "journal_path"]
+__all__ = ["JournalBusy", "LogJournal", "journal_path"]
+
+
+class JournalBusy(ValueError):
+    """Another live run writes the same log (its journal is locked)."""
 
 
 def journal_path(log_path) -> Path:
@@ -47,7 +64,9 @@ class LogJournal:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.n_joints = n_joints
         self.meta = meta
-        self._fh = open(self.path, "w", encoding="utf-8", newline="")
+        fd = _claim(self.path)
+        self._stat = os.fstat(fd)
+        self._fh = os.fdopen(fd, "w", encoding="utf-8", newline="")
         self._writer = csv.writer(self._fh, lineterminator="\n")
         self._nan3 = [math.nan] * 3
 
@@ -58,6 +77,7 @@ class LogJournal:
             "stop_reason": "incomplete",
             "stop_message": "journal of a run that has not finished (or crashed)",
             "stop_step": -1,
+            "writer_pid": os.getpid(),
             "n_joints": self.n_joints,
             "initial_history": _to_json(initial_history),
             "held_setpoint": _to_json(nan),
@@ -84,11 +104,78 @@ class LogJournal:
         self._fh.flush()
 
     def close(self, remove: bool = True) -> None:
-        """Close; remove the file when the final log has been written."""
-        if not self._fh.closed:
-            with contextlib.suppress(OSError):
-                os.fsync(self._fh.fileno())
-            self._fh.close()
+        """Close; remove the file when the final log has been written (only if the path is
+        still this run's journal: removed while the lock is held)."""
+        if self._fh.closed:
+            return
+        with contextlib.suppress(OSError):
+            os.fsync(self._fh.fileno())
         if remove:
-            with contextlib.suppress(FileNotFoundError):
-                self.path.unlink()
+            with contextlib.suppress(OSError):
+                if os.path.samestat(os.stat(self.path, follow_symlinks=False), self._stat):
+                    self.path.unlink()
+        self._fh.close()
+
+
+def _writer_pid(fd: int) -> str:
+    """`` (pid N)`` from the header of a live journal, or ``""``."""
+    with contextlib.suppress(OSError, ValueError):
+        head = os.pread(fd, 4096, 0).decode("utf-8", "replace")
+        m = re.search(r"^# writer_pid: (\d+)$", head, re.M)
+        if m:
+            return f" (pid {m.group(1)})"
+    return ""
+
+
+def _claim(path: Path) -> int:
+    """A new, locked journal at ``path``; its descriptor (see the module docstring).
+
+    Raises
+    ------
+    JournalBusy
+        A live run holds the journal.
+    ValueError
+        Something other than a regular file is at ``path``.
+    """
+    fd, tmp = tempfile.mkstemp(
+        prefix=f".{path.name}.{os.getpid()}.", suffix=".tmp", dir=path.parent
+    )
+    try:
+        os.fchmod(fd, 0o666 & ~_umask())
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)  # nobody else knows the file yet
+        for _ in range(3):
+            try:
+                os.link(tmp, path)  # never follows or replaces what is at ``path``
+                return fd
+            except FileExistsError:
+                pass
+            old = open_existing(path, "the journal")
+            try:
+                try:
+                    fcntl.flock(old, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                except BlockingIOError:
+                    log = path.name.removesuffix(".journal.csv")
+                    raise JournalBusy(
+                        f"another run{_writer_pid(old)} is writing the log {path.parent / log} "
+                        f"now (its journal {path} is locked); wait for it to end or give "
+                        "another log path"
+                    ) from None
+                # a dead run's journal: replace it, if it is still the one at ``path``
+                with contextlib.suppress(FileNotFoundError):
+                    if os.path.samestat(os.stat(path, follow_symlinks=False), os.fstat(old)):
+                        os.unlink(path)
+            finally:
+                os.close(old)
+        raise JournalBusy(f"the journal {path} keeps being taken by other runs; try again")
+    except BaseException:
+        os.close(fd)
+        raise
+    finally:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+
+
+def _umask() -> int:
+    from ..io import current_umask
+
+    return current_umask()

@@ -61,7 +61,8 @@ def reproduce(
         Setpoints to produce.
     supervisor : Supervisor, optional
         Safety rules; default :meth:`Supervisor.feedback_only` (stop only on a missing or
-        non-finite measurement or setpoint).
+        non-finite measurement or setpoint, and on a driver's read that has not returned
+        after 1 s or a command after 10 s: the deadlines hold without a supervisor too).
     log_path : path-like, optional
         Write the log there when the run ends, however it ends (.csv or .npz, atomically),
         journaling every step to ``<log_path>.journal.csv`` meanwhile.

@@ -134,13 +134,13 @@ def run_loop(
     nj = plant.n_joints
     sup.reset(plant, model, history[-1], None, period=period)
     info = _run_info(plant, model, sup, n_ticks, move_to_start, info_head, info_tail, meta)
+    setpoints = np.full((n_ticks, nj), np.nan)  # allocated before the journal exists
+    measured = np.full((n_ticks, nj), np.nan)
+    times = np.zeros((n_ticks, 5))  # timestamp, step, model, supervisor, plant
     journal = LogJournal(journal_path(log_path), nj, info) if log_path is not None else None
     journal_ok = journal is not None
     reader = Watchdog(plant, sup.timeout, sup.command_timeout)
 
-    setpoints = np.full((n_ticks, nj), np.nan)
-    measured = np.full((n_ticks, nj), np.nan)
-    times = np.zeros((n_ticks, 5))  # timestamp, step, model, supervisor, plant
     rejected_sp = np.full(nj, np.nan)
     rejected_m = np.full(nj, np.nan)
     last_safe = history[-1].copy()

@@ -92,6 +92,12 @@ __all__ = ["PUMA560_JOINT_SPEED", "STOP_REASONS", "Stop", "Supervisor"]
 
 #: Joint speed limits of the PUMA 560, rad/s (joints 1-6): the one place they are written
 #: (every use reads this constant). docs/robot.md, "Joint speed limits", gives the source.
+#: Longest ``timeout`` / ``command_timeout`` accepted, seconds (one day; a longer wait
+#: overflows the thread waits, and is no deadline).
+MAX_TIMEOUT = 86_400.0
+#: Deadlines of the loop without a supervisor (the API default), seconds.
+FEEDBACK_ONLY_TIMEOUT = 1.0
+FEEDBACK_ONLY_COMMAND_TIMEOUT = 10.0
 PUMA560_JOINT_SPEED = np.deg2rad([100.0, 95.0, 100.0, 150.0, 130.0, 110.0])
 
 
@@ -101,7 +107,8 @@ class Supervisor(SetpointRules, MotionRules):
     Parameters
     ----------
     timeout : float or None, default=1.0
-        Seconds (wall clock) a ``read`` may take; None: only a missing measurement counts.
+        Seconds (wall clock) a ``read`` may take, in (0, 86400]; None: only a missing
+        measurement counts.
     check_timestamps : bool, default=True
         Stop on a measurement whose timestamp is not newer than the previous one.
     limit_margin : float or None, default=2 deg (in radians)
@@ -176,7 +183,9 @@ class Supervisor(SetpointRules, MotionRules):
         command_timeout: float | None = 10.0,
     ) -> None:
         self.timeout = (
-            None if timeout is None else check_real(timeout, "timeout", low=0.0, low_open=True)
+            None
+            if timeout is None
+            else check_real(timeout, "timeout", low=0.0, low_open=True, high=MAX_TIMEOUT)
         )
         self.check_timestamps = bool(check_timestamps)
         self.limit_margin = (
@@ -239,16 +248,21 @@ class Supervisor(SetpointRules, MotionRules):
         self.command_timeout = (
             None
             if command_timeout is None
-            else check_real(command_timeout, "command_timeout", low=0.0, low_open=True)
+            else check_real(
+                command_timeout, "command_timeout", low=0.0, low_open=True, high=MAX_TIMEOUT
+            )
         )
 
     _check_positive = staticmethod(check_positive)
 
     @classmethod
     def feedback_only(cls) -> Supervisor:
-        """The minimum every loop keeps: stop on a missing or non-finite measurement/setpoint."""
+        """The minimum every loop keeps: stop on a missing or non-finite measurement/setpoint,
+        or on a driver's read (command) that has not returned after
+        :data:`FEEDBACK_ONLY_TIMEOUT` (:data:`FEEDBACK_ONLY_COMMAND_TIMEOUT`) seconds: the
+        loop's watchdog; vqtam's own simulators are called directly, at no cost."""
         return cls(
-            timeout=None,
+            timeout=FEEDBACK_ONLY_TIMEOUT,
             check_timestamps=False,
             limit_margin=None,
             max_joint_step=None,
@@ -256,7 +270,7 @@ class Supervisor(SetpointRules, MotionRules):
             max_joint_speed=None,
             frozen_readings=None,
             echo_readings=None,
-            command_timeout=None,
+            command_timeout=FEEDBACK_ONLY_COMMAND_TIMEOUT,
         )
 
     def __repr__(self) -> str:
