@@ -232,11 +232,13 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     from ..robot import eight_for, read_log
     from ..robot import figures as F
 
+    out = args.output or args.log.with_suffix(".png")
+    if args.output is None:  # the default output is checked like a named one
+        _check_outputs(args, out)
     log = read_log(args.log)
     robot = F.log_robot(log, args.robot)
     name = args.eight or log.meta.get("eight")
     eight = eight_for(robot, name) if name else None
-    out = args.output or args.log.with_suffix(".png")
     title = f"{args.log.name}: {log.n_steps} steps, stop {log.stop_reason}"
     F.save_figure(F.plot_log(log, eight, robot=robot, title=title), out)
     written = [str(out)]
@@ -249,6 +251,25 @@ def _cmd_plot(args: argparse.Namespace) -> int:
         written.append(str(args.gif))
     print("wrote " + ", ".join(written))
     return 0
+
+
+def _check_outputs(args: argparse.Namespace, out: Path) -> None:
+    """Refuse a default output (LOG with .png) that is the log, a non-file, or --states/--gif."""
+    import os
+
+    from ..io import check_output_path
+
+    flag = f"-o/--output (default {out})"
+    try:
+        check_output_path(out, [args.log], what=flag)
+    except ValueError as exc:
+        raise CLIError(str(exc)) from None
+    for other, path in (("--states", args.states), ("--gif", args.gif)):
+        if path is not None and os.path.realpath(path) == os.path.realpath(out):
+            raise CLIError(
+                f"{other} {path} is also the path of {flag}; give each output its own file "
+                "(-o PNG names the first)"
+            )
 
 
 def register(sub) -> None:

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from ..io import current_umask, pid_alive
+from ..io.safe import member_path, shorten
 from .content import Figure, Section, Table, _check_name
 from .render import _jsonable, _render
 
@@ -53,7 +54,11 @@ def _exchange(a: Path, b: Path) -> bool:
 
 
 def _manifest(folder: Path) -> set[str] | None:
-    """The relative paths a report folder lists as its own (None: no readable manifest)."""
+    """The relative paths a report folder lists as its own (None: no readable manifest).
+
+    The manifest is a file in the folder, so it is not trusted: only the entries that name a
+    file inside the folder count (:func:`vqtam.io.safe.member_path`: no ``..``, no absolute
+    path, no symbolic link on the way); the others are ignored, never deleted."""
     try:
         data = json.loads((folder / MARKER).read_text(encoding="utf-8"))
         files = data["files"]
@@ -61,7 +66,7 @@ def _manifest(folder: Path) -> set[str] | None:
         return None
     if not isinstance(files, list) or not all(isinstance(f, str) for f in files):
         return None
-    return set(files)
+    return {f for f in files if member_path(folder, f) is not None}
 
 
 def _own_files(folder: Path) -> set[str]:
@@ -85,13 +90,14 @@ def _retire(folder: Path, out: Path) -> list[str]:
     """
     own = _own_files(folder)
     for rel in sorted(own, key=lambda r: r.count("/"), reverse=True):
-        p = folder / rel
+        p = member_path(folder, rel)
         with contextlib.suppress(OSError):
-            if p.is_file() and not p.is_symlink():
+            if p is not None and p.is_file() and not p.is_symlink():
                 p.unlink()
     for sub in _LAYOUT_DIRS:
         with contextlib.suppress(OSError):
-            (folder / sub).rmdir()  # only when empty
+            if not (folder / sub).is_symlink():
+                (folder / sub).rmdir()  # only when empty
     foreign = sorted(str(p.relative_to(folder)) for p in folder.rglob("*") if not p.is_dir())
     foreign += sorted(  # empty folders someone made
         str(p.relative_to(folder)) for p in folder.iterdir() if p.is_dir() and not any(p.iterdir())
@@ -151,6 +157,11 @@ def check_out_dir(out_dir) -> Path:
     written.
     """
     out = Path(out_dir).expanduser()
+    if out.is_symlink():
+        raise ValueError(
+            f"report folder {out} is a symbolic link (to {shorten(os.readlink(out))}); refusing "
+            "to replace it: give the folder itself"
+        )
     with contextlib.suppress(OSError):
         recover(out)
     if out.exists() and not out.is_dir():
