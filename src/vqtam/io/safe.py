@@ -23,7 +23,16 @@ import os
 import stat
 from pathlib import Path
 
-__all__ = ["MAX_ECHO", "create_exclusive", "member_path", "read_regular", "read_text", "shorten"]
+__all__ = [
+    "MAX_ECHO",
+    "create_exclusive",
+    "member_path",
+    "open_existing",
+    "open_regular",
+    "read_regular",
+    "read_text",
+    "shorten",
+]
 
 #: Most characters of user input quoted in a message.
 MAX_ECHO = 80
@@ -99,29 +108,40 @@ def open_existing(path, what: str = "file") -> int:
     return fd
 
 
-def read_regular(path, max_bytes: int, what: str = "file") -> bytes:
-    """The bytes of the regular file ``path``, at most ``max_bytes`` of them.
+def open_regular(path, what: str = "file") -> int:
+    """Open the regular file ``path`` read-only (a link to one is followed) without ever
+    blocking: ``O_NONBLOCK``, then ``fstat`` of the open file. Returns the descriptor.
 
-    The open never blocks (``O_NONBLOCK``), the open file is checked with ``fstat``, and the
-    size is checked before reading and again while reading (a file that grows, a device that
-    claims size 0). Raises FileNotFoundError, or ValueError naming the file.
+    Raises FileNotFoundError, or ValueError naming the file (a FIFO, a device, a folder).
     """
-    path = Path(path)
     try:
         fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_CLOEXEC)
     except FileNotFoundError:
         raise FileNotFoundError(f"{what} {path} does not exist") from None
     except OSError as exc:
         raise ValueError(f"{what} {path}: cannot be read ({exc.strerror})") from None
+    st = os.fstat(fd)
+    if not stat.S_ISREG(st.st_mode):
+        os.close(fd)
+        raise ValueError(f"{what} {path} is {kind_of(st.st_mode)}, not a regular file")
+    return fd
+
+
+def read_regular(path, max_bytes: int, what: str = "file") -> bytes:
+    """The bytes of the regular file ``path`` (:func:`open_regular`), at most ``max_bytes``.
+
+    The size is checked before reading and again while reading (a file that grows).
+    Raises FileNotFoundError, or ValueError naming the file.
+    """
+    path = Path(path)
+    fd = open_regular(path, what)
     with os.fdopen(fd, "rb") as fh:
-        st = os.fstat(fd)
-        if not stat.S_ISREG(st.st_mode):
-            raise ValueError(f"{what} {path} is {kind_of(st.st_mode)}, not a regular file")
+        size = os.fstat(fd).st_size
         too_big = ValueError(
-            f"{what} {path}: {max(st.st_size, max_bytes + 1):,} bytes or more; at most "
+            f"{what} {path}: {max(size, max_bytes + 1):,} bytes or more; at most "
             f"{max_bytes:,} are read (give a smaller file)"
         )
-        if st.st_size > max_bytes:
+        if size > max_bytes:
             raise too_big
         data = fh.read(max_bytes + 1)
     if len(data) > max_bytes:

@@ -17,13 +17,16 @@ import csv
 import io as _io
 import json
 import math
+import os
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from .._validation import available_memory
 from ..io import MAX_CSV_BYTES, atomic_open, check_input_file, parse_metadata, read_npz
 from ..io.checks import check_whole, damaged
+from ..io.safe import open_regular, shorten
 from .log import ReproductionLog
 
 __all__ = ["LOG_FORMAT", "LOG_FORMAT_VERSION", "MAX_JOINTS", "read_log", "write_log"]
@@ -172,54 +175,85 @@ def _build(meta: dict[str, Any], arrays: dict[str, np.ndarray], path: Path) -> R
     )
 
 
+def _comment(line: str, meta: dict[str, Any], path: Path) -> None:
+    """Store the JSON value of a ``# key: value`` comment line in ``meta``."""
+    key, sep, value = line[1:].partition(":")
+    if sep and key.strip() != "units":
+        try:
+            meta[key.strip()] = parse_metadata(
+                np.frombuffer(f'{{"v": {value}}}'.encode(), np.uint8), path
+            )["v"]
+        except ValueError as exc:
+            raise ValueError(
+                f"{path}: damaged comment line {shorten(line.strip())!r} ({shorten(str(exc))})"
+            ) from None
+
+
+def _table(fh, path: Path, n_cols: int) -> np.ndarray:
+    """The data rows after the header row, parsed straight into float64 by numpy's C reader.
+
+    Memory: the array (8 bytes per value, about 0.4x the text) plus numpy's read chunk; no
+    Python object per cell (the earlier list-of-lists reading took about 43x the file size).
+    """
+    import warnings
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)  # "input contained no data"
+            table = np.loadtxt(fh, delimiter=",", dtype=float, ndmin=2, comments=None)
+    except ValueError as exc:
+        raise ValueError(
+            f"{path}: a data row is not numeric or has the wrong length ({shorten(str(exc))})"
+        ) from None
+    if table.size == 0:
+        return np.empty((0, n_cols))
+    if table.shape[1] != n_cols:
+        raise ValueError(
+            f"{path}: a data row is not numeric or has the wrong length ({table.shape[1]} "
+            f"values per row, expected {n_cols})"
+        )
+    return table
+
+
 def _read_csv_log(path: Path) -> ReproductionLog:
     meta: dict[str, Any] = {}
-    rows: list[list[str]] = []
     size = path.stat().st_size
     if size > MAX_CSV_BYTES:
         raise ValueError(f"{path}: {size:,} bytes of CSV log; at most {MAX_CSV_BYTES:,} read")
-    with open(path, newline="", encoding="utf-8") as fh:
-        first = fh.readline()
+    need, avail = 1.0 * size + (16 << 20), available_memory()
+    if need > 0.8 * avail:
+        raise ValueError(
+            f"{path}: reading {size:,} bytes of CSV log needs about {need / 1e6:.0f} MB; about "
+            f"{avail / 1e6:.0f} MB is available"
+        )
+    with os.fdopen(open_regular(path, "log file"), newline="", encoding="utf-8") as fh:
+        first = fh.readline(4096)
         if not first.startswith(f"# {LOG_FORMAT}"):
-            raise ValueError(f"{path} is not a vqtam reproduction log (first line {first[:60]!r})")
+            raise ValueError(
+                f"{path} is not a vqtam reproduction log (first line {shorten(first, 60)!r})"
+            )
         version = first.split("version")[-1].strip()
         if version != str(LOG_FORMAT_VERSION):
             raise ValueError(
-                f"{path} has log format version {version}; this vqtam reads "
+                f"{path} has log format version {shorten(version, 20)}; this vqtam reads "
                 f"version {LOG_FORMAT_VERSION}"
             )
-        body = []
-        for line in fh:
+        header = None
+        for line in iter(fh.readline, ""):
             if line.startswith("#"):
-                key, sep, value = line[1:].partition(":")
-                if sep and key.strip() != "units":
-                    try:
-                        meta[key.strip()] = parse_metadata(
-                            np.frombuffer(f'{{"v": {value}}}'.encode(), np.uint8), path
-                        )["v"]
-                    except ValueError as exc:
-                        raise ValueError(
-                            f"{path}: damaged comment line {line.strip()!r} ({exc})"
-                        ) from None
+                _comment(line, meta, path)
             elif line.strip():
-                body.append(line)
-        rows = list(csv.reader(body))
-    if not rows:
-        raise ValueError(f"{path} has no header row")
-    header, data = rows[0], rows[1:]
-    nj = _n_joints(meta, path)
-    if len(header) != len(_columns(0)) + 2 * nj or header != _columns(nj):
-        raise ValueError(
-            f"{path}: unexpected columns {header[:8]}...; expected {_columns(nj)[:8]}..."
-        )
-    try:
-        table = np.array([[float(c) for c in r] for r in data], dtype=float).reshape(
-            len(data), len(header)
-        )
-    except ValueError as exc:
-        raise ValueError(
-            f"{path}: a data row is not numeric or has the wrong length ({exc})"
-        ) from None
+                header = next(csv.reader([line]))
+                break
+        if header is None:
+            raise ValueError(f"{path} has no header row")
+        nj = _n_joints(meta, path)
+        if len(header) != len(_columns(0)) + 2 * nj or header != _columns(nj):
+            raise ValueError(
+                f"{path}: unexpected columns {shorten(header[:8])}...; expected "
+                f"{_columns(nj)[:8]}..."
+            )
+        table = _table(fh, path, len(header))
     arrays: dict[str, np.ndarray] = {}
     for i, (name, _) in enumerate(_SCALAR_COLUMNS, start=1):
         arrays[name] = table[:, i]

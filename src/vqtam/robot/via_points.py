@@ -15,7 +15,8 @@ The file (``vqtam teach --via FILE``) is a CSV, one via point per row, in teachi
   radians (R = Rz(yaw) Ry(pitch) Rx(roll), the toolbox's ``SE3.RPY`` with order ``"zyx"``);
   name the columns ``roll_deg,pitch_deg,yaw_deg`` to give them in degrees;
 - an optional header row of those names (``x_m`` etc. accepted); ``#`` starts a comment;
-  blank lines are skipped.
+  blank lines are skipped. Only a regular file of at most :data:`MAX_VIA_BYTES` of UTF-8
+text is read (a FIFO, ``/dev/zero`` or a UTF-16 file is refused naming the file).
 
 :func:`joint_via_points` solves them in order with :func:`vqtam.robot.ik.ik_path` (the
 toolbox's ``ikine_LM``, continuity from the previous via point, limits with a 5 deg margin); a
@@ -31,9 +32,13 @@ from typing import Any
 
 import numpy as np
 
+from ..io.safe import read_text, shorten
 from .ik import ik_path
 
-__all__ = ["joint_via_points", "read_via_points"]
+__all__ = ["MAX_VIA_BYTES", "joint_via_points", "read_via_points"]
+
+#: Largest via-point file read, bytes (a million via points of six columns fit).
+MAX_VIA_BYTES = 64 << 20
 
 _POSITION = ("x", "y", "z")
 _ANGLES = ("roll", "pitch", "yaw")
@@ -63,8 +68,8 @@ def read_via_points(path) -> tuple[np.ndarray, np.ndarray | None]:
         The file cannot be read.
     """
     path = Path(path)
-    with open(path, newline="", encoding="utf-8") as fh:
-        lines = [(n, line) for n, line in enumerate(fh, start=1)]
+    text = read_text(path, MAX_VIA_BYTES, "via-point file")  # regular, bounded, UTF-8
+    lines = list(enumerate(text.splitlines(), start=1))
     rows: list[tuple[int, list[str]]] = []
     for n, line in lines:
         text = line.split("#", 1)[0].strip()
@@ -80,7 +85,7 @@ def read_via_points(path) -> tuple[np.ndarray, np.ndarray | None]:
         plain = [c.removesuffix("_deg").removesuffix("_rad") for c in names]
         if plain not in (list(_POSITION), list(_POSITION + _ANGLES)):
             raise ValueError(
-                f"{path}:{first_line}: header {','.join(first)!r} is not x,y,z or "
+                f"{path}:{first_line}: header {shorten(','.join(first))!r} is not x,y,z or "
                 "x,y,z,roll,pitch,yaw (optionally x_m.., roll_deg.. or roll_rad..)"
             )
         degrees = any(c.endswith("_deg") for c in names[3:])
@@ -102,9 +107,9 @@ def read_via_points(path) -> tuple[np.ndarray, np.ndarray | None]:
             try:
                 value = float(cell)
             except ValueError:
-                raise ValueError(f"{path}:{n}: {cell!r} is not a number") from None
+                raise ValueError(f"{path}:{n}: {shorten(cell)!r} is not a number") from None
             if not np.isfinite(value):
-                raise ValueError(f"{path}:{n}: {cell!r} is not a finite number")
+                raise ValueError(f"{path}:{n}: {shorten(cell)!r} is not a finite number")
             data[k, j] = value
     rpy = None
     if n_cols == 6:

@@ -43,8 +43,38 @@ def _call_in_worker(parent_pid: int, index: int, task: Task) -> tuple[int, Any]:
     return run_in_worker(parent_pid, _call, index, task)
 
 
+def _within_deadline(fn: Callable[[], Any], address: str, what: str) -> Any:
+    """``fn()`` on a daemon thread, given up after :data:`CONNECT_TIMEOUT_S` (ConnectionError).
+
+    ``distributed`` bounds the TCP connect by its ``timeout`` but not the handshake after it:
+    an address that accepts and never answers kept ``Client`` waiting for minutes.
+    """
+    import threading
+
+    box: dict[str, Any] = {}
+
+    def attempt() -> None:
+        try:
+            box["value"] = fn()
+        except BaseException as exc:  # handed to the caller's thread
+            box["error"] = exc
+
+    worker = threading.Thread(target=attempt, daemon=True, name="vqtam-dask-connect")
+    worker.start()
+    worker.join(CONNECT_TIMEOUT_S)
+    if worker.is_alive():
+        raise ConnectionError(
+            f"no answer from the Dask scheduler at {address!r} within {CONNECT_TIMEOUT_S:g} s "
+            f"({what}: something accepts connections there but does not answer as a scheduler)"
+        )
+    if "error" in box:
+        raise box["error"]
+    return box["value"]
+
+
 def _connect(address: str):
-    """A ``distributed.Client`` on ``address``, or ConnectionError naming it."""
+    """A ``distributed.Client`` on ``address``, or ConnectionError naming it, within
+    :data:`CONNECT_TIMEOUT_S` seconds however the far end behaves."""
     from distributed import Client
 
     if not isinstance(address, str) or not address.strip():
@@ -52,12 +82,16 @@ def _connect(address: str):
             f"dask_scheduler must be an address such as tcp://host:8786, got {address!r}"
         )
     try:
-        return Client(address, timeout=f"{CONNECT_TIMEOUT_S}s")
+        return _within_deadline(
+            lambda: Client(address, timeout=f"{CONNECT_TIMEOUT_S}s"), address, "connecting"
+        )
     except ValueError as exc:
         raise ConnectionError(
             f"{address!r} is not a Dask scheduler address such as tcp://host:8786 ({exc})"
         ) from None
     except (OSError, TimeoutError) as exc:
+        if isinstance(exc, ConnectionError) and str(exc).startswith("no answer"):
+            raise
         reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise ConnectionError(
             f"cannot reach the Dask scheduler at {address!r} within {CONNECT_TIMEOUT_S:g} s "
@@ -75,9 +109,11 @@ def check_scheduler(address: str) -> int:
     """
     client = _connect(address)
     try:
-        return len(client.scheduler_info().get("workers", {}))
+        info = _within_deadline(client.scheduler_info, address, "asking for its workers")
+        return len(info.get("workers", {}))
     finally:
-        client.close()
+        with contextlib.suppress(Exception):
+            _within_deadline(client.close, address, "closing")
 
 
 @contextlib.contextmanager
