@@ -21,7 +21,7 @@ from .._validation import available_memory
 from ..io import check_output_path
 from . import CLIError
 
-__all__ = ["VERB_EXTRAS", "available_memory", "check_args", "check_memory"]
+__all__ = ["VERB_EXTRAS", "available_memory", "check_args", "check_memory", "check_ticks"]
 
 #: verb -> the extra it needs.
 VERB_EXTRAS = {
@@ -32,12 +32,18 @@ VERB_EXTRAS = {
     "bench-lfd": "lfd",
 }
 #: attribute of the parsed arguments -> the option that names an output file.
-OUTPUT_OPTIONS = {"output": "-o/--output", "states": "--states", "gif": "--gif"}
+OUTPUT_OPTIONS = {
+    "output": "-o/--output",
+    "states": "--states",
+    "gif": "--gif",
+    "video": "--video",
+}
 
 # Bytes per unit of each request (measured orders of magnitude, rounded up).
 _BYTES_PER_ITER = 48  # order, t, eta(t), sigma(t) of the schedule: six float64/int64 each
 _BYTES_PER_STEP = {"rollout": 1_000, "reproduce": 2_000}  # arrays + the CSV text of a row
 _BYTES_PER_SAMPLE = 400  # dynamic plant: the quintic's q, qd, qdd and the state per 1 ms
+_BYTES_PER_TICK = 2_000  # dense reproduction: as a reproduce step (arrays + the CSV row)
 _DT = 1e-3  # the dynamic plant's integration step, s
 
 
@@ -85,13 +91,36 @@ def _check_resources(args: argparse.Namespace) -> None:
             "ask for fewer steps",
         )
     settle = getattr(args, "settle_time", None)
-    if isinstance(settle, float) and getattr(args, "plant", None) == "dynamic":
+    if isinstance(settle, float) and getattr(args, "plant", None) in ("dynamic", "mujoco"):
         check_memory(
             _BYTES_PER_SAMPLE * settle / _DT,
             f"--settle-time {settle:g}",
-            f"the dynamic plant integrates every setpoint at {1 / _DT:g} Hz",
+            f"the {args.plant} plant integrates every setpoint at {1 / _DT:g} Hz",
             "use a settle time of a few seconds",
         )
+    if getattr(args, "dense", None) is not None:
+        duration = getattr(args, "duration", None)
+        if isinstance(duration, float):
+            check_ticks(duration, f"--duration {duration:g}")
+        period = getattr(args, "via_period", None)
+        if isinstance(period, float):
+            check_memory(
+                _BYTES_PER_SAMPLE * period / _DT,
+                f"--via-period {period:g}",
+                f"the reference between two via points is sampled at {1 / _DT:g} Hz",
+                "use a via period of a few seconds",
+            )
+
+
+def check_ticks(duration: float, request: str, dt: float = _DT) -> None:
+    """Refuse a dense run of ``duration`` simulated seconds whose log cannot fit in memory
+    (:data:`_BYTES_PER_TICK` per control tick of ``dt``)."""
+    check_memory(
+        _BYTES_PER_TICK * duration / dt,
+        request,
+        f"{duration / dt:.3g} control ticks of {dt * 1e3:g} ms, each kept in the log",
+        "ask for a shorter --duration",
+    )
 
 
 def _paths(value) -> list[Path]:

@@ -15,6 +15,7 @@ Angles in files are radians; flags that take degrees say so (``--...-deg``).
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -112,6 +113,12 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     from ..robot import eight_for, parse_obstacle, reproduce, resolve_arm
 
     obstacles = [parse_obstacle(s) for s in args.obstacle]  # bad specs fail before loading
+    if getattr(args, "video", None) is not None:  # checked before the run, not after it
+        if args.plant != "mujoco":
+            raise CLIError("--video needs --plant mujoco (use `vqtam plot --gif` for the others)")
+        from ..robot.mujoco.render import check_video_path
+
+        check_video_path(args.video)
     robot = _robot_name(args)
     n_joints = resolve_arm(robot).n
     model = load(args.model)
@@ -154,6 +161,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     if args.via_period is not None or args.duration is not None:
         raise CLIError("--via-period and --duration need --dense MODE")
     log = reproduce(model, plant, initial, steps, supervisor, args.output, meta=meta)
+    _refuse_memory_stop(log, args.output)
     line = (
         f"{log.n_steps} of {steps} steps on the {args.plant} {robot}; stop: "
         f"{log.stop_reason} ({log.stop_message})"
@@ -186,6 +194,10 @@ def _reproduce_dense(args, model, plant, initial, supervisor, meta, seqs, robot)
     if duration is None:
         n = len(seqs[args.start]) if seqs else 1
         duration = n * (args.via_period if args.dense == "via_points" else dt)
+    from .guards import check_ticks
+
+    what = f"the default --duration (one lap, {duration:g} s)"
+    check_ticks(duration, what if args.duration is None else f"--duration {duration:g}", dt)
     try:
         log = reproduce_dense(
             model,
@@ -200,6 +212,7 @@ def _reproduce_dense(args, model, plant, initial, supervisor, meta, seqs, robot)
         )
     except (TypeError, ValueError) as exc:
         raise CLIError(str(exc)) from None
+    _refuse_memory_stop(log, args.output)
     n_ticks = round(duration / dt)
     per_tick = 1e6 * float(np.median(log.step_time)) if log.n_steps else 0.0
     rate = getattr(plant, "realtime_factor", None)
@@ -212,6 +225,15 @@ def _reproduce_dense(args, model, plant, initial, supervisor, meta, seqs, robot)
     if getattr(args, "video", None) is not None:
         _write_video(plant, args.video)
     return 0
+
+
+def _refuse_memory_stop(log, path: Path) -> None:
+    """A run that ran out of memory is an error (exit 2), not a stop like a fault's."""
+    if "MemoryError" in log.stop_message:
+        raise CLIError(
+            f"out of memory at step {log.stop_step} ({log.stop_reason}); {path} holds the "
+            f"{log.n_steps} steps done: ask for fewer steps or a shorter duration"
+        )
 
 
 def _write_video(plant, path: Path) -> None:
@@ -228,6 +250,25 @@ def _write_video(plant, path: Path) -> None:
 
 
 # ---------------------------------------------------------------------------- plot
+#: Most panels of ``plot --states`` and frames of ``plot --gif`` (a longer log is subsampled:
+#: 2,000 panels took 2.9 GB and more than 100 s).
+MAX_PANELS, MAX_FRAMES = 36, 240
+
+
+def _subsample(traj: np.ndarray, most: int, flag: str, what: str) -> np.ndarray:
+    """Every k-th state of ``traj`` (the last kept) so that at most ``most`` remain; says so."""
+    n = len(traj)
+    if n <= most:
+        return traj
+    keep = np.unique(np.linspace(0, n - 1, most).round().astype(int))  # both ends kept
+    print(
+        f"vqtam plot: {flag}: {n} states, drawn about every {(n - 1) / (most - 1):.3g}th "
+        f"({len(keep)} {what}, at most {most}; the first and the last kept)",
+        file=sys.stderr,
+    )
+    return traj[keep]
+
+
 def _cmd_plot(args: argparse.Namespace) -> int:
     from ..robot import eight_for, read_log
     from ..robot import figures as F
@@ -244,10 +285,12 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     written = [str(out)]
     traj = log.trajectory(include_start=True)
     if args.states is not None:
-        F.save_figure(F.plot_states(traj, desired=eight, robot=robot, title=title), args.states)
+        panels = _subsample(traj, MAX_PANELS, "--states", "panels")
+        F.save_figure(F.plot_states(panels, desired=eight, robot=robot, title=title), args.states)
         written.append(str(args.states))
     if args.gif is not None:
-        F.animate(traj, args.gif, desired=eight, robot=robot, fps=args.fps, title=title)
+        frames = _subsample(traj, MAX_FRAMES, "--gif", "frames")
+        F.animate(frames, args.gif, desired=eight, robot=robot, fps=args.fps, title=title)
         written.append(str(args.gif))
     print("wrote " + ", ".join(written))
     return 0

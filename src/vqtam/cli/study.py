@@ -10,6 +10,7 @@ interrupted run leaves no half-written report.
 from __future__ import annotations
 
 import argparse
+import os
 import shlex
 import sys
 import time
@@ -81,6 +82,26 @@ def _default_jobs() -> int:
     return max(1, min(2, os.cpu_count() or 1))
 
 
+#: CPU seconds one seed of the full study takes (about 95 s for 20 seeds, docs/study.md),
+#: and the longest study ``paper`` starts, CPU seconds.
+_CPU_S_PER_SEED = 5.0
+_MAX_CPU_S = 24 * 3600.0
+
+
+def _check_request(args: argparse.Namespace) -> None:
+    """Refuse, before any work, a number of seeds whose study would not end in a day."""
+    if args.seeds is None:
+        return
+    cpu = _CPU_S_PER_SEED * args.seeds
+    if cpu > _MAX_CPU_S:
+        most = int(_MAX_CPU_S // _CPU_S_PER_SEED)
+        raise CLIError(
+            f"--seeds {args.seeds} would take about {cpu / 3600:,.0f} h of CPU (about "
+            f"{_CPU_S_PER_SEED:g} s per seed); at most {most:,} seeds (24 h) are started: "
+            "ask for fewer seeds"
+        )
+
+
 def _cmd_paper(args: argparse.Namespace) -> int:
     t_start = _T_IMPORT - _CPU_AT_IMPORT
     from ..report import check_out_dir
@@ -89,6 +110,7 @@ def _cmd_paper(args: argparse.Namespace) -> int:
         raise CLIError(f"--seeds must be a whole number >= 1, got {args.seeds}")
     if args.jobs is not None and args.jobs < 1:
         raise CLIError(f"--jobs must be a whole number >= 1, got {args.jobs}")
+    _check_request(args)
     try:
         out = check_out_dir(args.out)
     except (OSError, ValueError) as exc:
@@ -108,6 +130,10 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     settings = (StudySettings.quick if args.quick else StudySettings.default)(args.seeds)
     settings = settings.with_plant(args.plant)
     n_jobs = args.jobs or _default_jobs()
+    cores = os.cpu_count() or 1
+    if n_jobs > cores and args.dask_scheduler is None:
+        print(f"vqtam paper: --jobs {n_jobs}: capped at the {cores} cores here", file=sys.stderr)
+        n_jobs = cores
     warm = None
     if n_jobs > 1 or args.dask_scheduler is not None:
         import threading

@@ -44,6 +44,24 @@ def _check_log_path(log_path) -> Path | None:
     return log_path
 
 
+#: Bytes a tick keeps, per joint and fixed (the loop's arrays, the log's, the CSV text).
+_TICK_BYTES_PER_JOINT, _TICK_BYTES = 80, 400
+
+
+def _check_size(n_ticks: int, nj: int, unit: str, logged: bool) -> None:
+    """Refuse, before anything moves or is written, a run whose log cannot fit in memory."""
+    from .._validation import available_memory
+
+    need = float(n_ticks) * (_TICK_BYTES_PER_JOINT * nj + _TICK_BYTES * (2 if logged else 1))
+    avail = available_memory()
+    if need > 0.8 * avail:
+        raise ValueError(
+            f"{n_ticks:,} {unit}s x {nj} joints need about {need / 1e9:.3g} GB for the log; "
+            f"about {avail / 1e9:.3g} GB is available: ask for fewer {unit}s (a shorter "
+            "duration)"
+        )
+
+
 def _run_info(plant, model, sup, n_ticks, move_to_start, info_head, info_tail, meta) -> dict:
     """``log.meta`` of a run: what ran, under which rules; raises if it is not JSON."""
     info = {
@@ -128,6 +146,7 @@ def run_loop(
         Entered around the ticks (e.g. serial numba kernels).
     """
     log_path = _check_log_path(log_path)
+    _check_size(n_ticks, plant.n_joints, unit, log_path is not None)
     sup = Supervisor.feedback_only() if supervisor is None else supervisor
     if not isinstance(sup, Supervisor):
         raise TypeError(f"supervisor must be a vqtam.robot.Supervisor, got {type(sup).__name__}")

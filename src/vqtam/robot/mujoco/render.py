@@ -10,14 +10,25 @@ need it.
 
 from __future__ import annotations
 
+import contextlib
 import importlib
+import importlib.util
 import os
+import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-__all__ = ["RenderUnavailable", "render_frames", "render_run", "save_animation"]
+from ...io import atomic_open, check_output_path
+
+__all__ = [
+    "RenderUnavailable",
+    "check_video_path",
+    "render_frames",
+    "render_run",
+    "save_animation",
+]
 
 _INSTALL = (
     "offscreen rendering needs an OpenGL without a display: apt-get install libegl1 "
@@ -90,6 +101,25 @@ def render_frames(
     return frames
 
 
+def check_video_path(path) -> Path:
+    """Check, before the run, that a video can be written at ``path`` (ValueError if not):
+    a ``.gif`` or ``.mp4`` (with imageio) that is not a device or folder, in an existing
+    folder this process may write."""
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in (".gif", ".mp4"):
+        raise ValueError(f"--video must end in .gif or .mp4, got {str(path)!r}")
+    if suffix == ".mp4" and importlib.util.find_spec("imageio") is None:
+        raise ValueError("--video .mp4 needs imageio with ffmpeg: pip install 'imageio[ffmpeg]'")
+    folder = path.parent
+    if not folder.is_dir():
+        raise ValueError(f"--video {path}: the folder {folder} does not exist")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise ValueError(f"--video {path}: the folder {folder} cannot be written")
+    check_output_path(path, what="--video")
+    return path
+
+
 def save_animation(frames, path, fps: float = 25.0) -> Path:
     """Write ``frames`` to ``path``: ``.gif`` (PIL) or ``.mp4`` (needs ``imageio[ffmpeg]``).
 
@@ -101,28 +131,39 @@ def save_animation(frames, path, fps: float = 25.0) -> Path:
         raise ValueError(f"animation path must end in .gif or .mp4, got {str(path)!r}")
     if not frames:
         raise ValueError("no frames to write")
-    tmp = path.with_name(f".{path.name}.tmp{suffix}")
+    check_output_path(path, what="video")
     if suffix == ".gif":
         from PIL import Image
 
         images = [Image.fromarray(np.asarray(f)) for f in frames]
-        images[0].save(
-            tmp,
-            save_all=True,
-            append_images=images[1:],
-            duration=round(1000.0 / fps),  # PIL wants milliseconds
-            loop=0,
-        )
-    else:
-        try:  # optional, in no extra: only .mp4 needs it
-            imageio = importlib.import_module("imageio.v2")
-        except ImportError:
-            raise ValueError(
-                "writing .mp4 needs imageio with ffmpeg: pip install 'imageio[ffmpeg]' "
-                "(or write a .gif)"
-            ) from None
+        with atomic_open(path, "wb") as fh:  # temporary file + rename, no link followed
+            images[0].save(
+                fh,
+                format="GIF",
+                save_all=True,
+                append_images=images[1:],
+                duration=round(1000.0 / fps),  # PIL wants milliseconds
+                loop=0,
+            )
+        return path
+    try:  # optional, in no extra: only .mp4 needs it
+        imageio = importlib.import_module("imageio.v2")
+    except ImportError:
+        raise ValueError(
+            "writing .mp4 needs imageio with ffmpeg: pip install 'imageio[ffmpeg]' "
+            "(or write a .gif)"
+        ) from None
+    fd, tmp = tempfile.mkstemp(
+        prefix=f".{path.name}.{os.getpid()}.", suffix=".mp4", dir=path.parent
+    )
+    os.close(fd)  # a fresh file of ours (O_EXCL), which imageio writes by name
+    try:
         imageio.mimwrite(tmp, list(frames), fps=fps)
-    os.replace(tmp, path)
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
     return path
 
 
