@@ -41,8 +41,9 @@ def describe(value: Any) -> str:
     """Short description of a value for error messages."""
     if isinstance(value, np.ndarray):
         return f"array of shape {value.shape} and dtype {value.dtype}"
-    text = repr(value)
-    return text if len(text) <= 60 else text[:57] + "..."
+    from .io.safe import shorten
+
+    return shorten(value, 60)
 
 
 def check_array(

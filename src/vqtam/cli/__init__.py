@@ -30,7 +30,9 @@ class _Parser(argparse.ArgumentParser):
     """An argument parser whose errors are one line (the usage is one ``--help`` away)."""
 
     def error(self, message: str):
-        line = " ".join(message.split())
+        from ..io.safe import shorten_line
+
+        line = shorten_line(message)
         self.exit(2, f"{self.prog}: error: {line} (see {self.prog} --help)\n")
 
 
@@ -52,7 +54,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _error(verb: str, text: str) -> int:
-    line = " ".join(str(text).split()) or "failed"
+    from ..io.safe import shorten_line
+
+    line = shorten_line(str(text)) or "failed"
     print(f"vqtam {verb}: error: {line}", file=sys.stderr)
     return 2
 

@@ -40,6 +40,7 @@ def _cmd_teach(args: argparse.Namespace) -> int:
     from ..io import read_trajectory, write_trajectory
     from ..robot import EIGHT_NAMES, eight_for, read_joint_state_bag, resolve_arm
     from ..robot import teach as teach_fn
+    from ..robot.teach import TeachingFault
     from ..robot.via_points import joint_via_points, read_via_points
 
     robot = _robot_name(args)
@@ -87,7 +88,10 @@ def _cmd_teach(args: argparse.Namespace) -> int:
                 "angles (radians) per row"
             )
     plant = make_plant_from_args(args, via[0])
-    states = teach_fn(plant, via)
+    try:
+        states = teach_fn(plant, via)
+    except TeachingFault as exc:
+        raise CLIError(f"{exc} on the {args.plant} {robot}; nothing was written") from None
     write_trajectory(args.output, states)
     err = np.rad2deg(np.sqrt(np.mean((states - via) ** 2)))
     print(

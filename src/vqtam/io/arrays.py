@@ -59,7 +59,9 @@ def _check_claim(shape, dtype, available: int, where: str, total: int = 0) -> in
 
 
 def _one_line(exc: BaseException) -> str:
-    return " ".join(str(exc).split())[:200] or type(exc).__name__
+    from .safe import shorten
+
+    return shorten(str(exc), 200) or type(exc).__name__
 
 
 def read_npy(path, what: str = ".npy file") -> np.ndarray:

@@ -32,6 +32,7 @@ __all__ = [
     "read_regular",
     "read_text",
     "shorten",
+    "shorten_line",
 ]
 
 #: Most characters of user input quoted in a message.
@@ -64,6 +65,24 @@ def shorten(value, limit: int = MAX_ECHO) -> str:
     if len(text) <= limit:
         return one
     return f"{one[:limit]}... ({len(text):,} characters)"
+
+
+#: Longest error line printed (user input quoted in it is cut first, word by word).
+MAX_LINE = 480
+
+
+def shorten_line(text: str, limit: int = MAX_LINE) -> str:
+    """One line of at most about ``limit`` characters: every whitespace-free run longer than
+    :data:`MAX_ECHO` is cut by :func:`shorten`, then the middle of a line still too long
+    gives way, so its start (what failed) and its end (what to do) stay readable."""
+    words = str(text)[: 64 * limit].split()
+    if len(str(text)) > 64 * limit:
+        words.append(f"... ({len(str(text)):,} characters)")
+    line = " ".join(shorten(w) if len(w) > MAX_ECHO else w for w in words)
+    if len(line) <= limit:
+        return line
+    head, tail = (2 * limit) // 3, limit // 3
+    return f"{line[:head]} ... {line[-tail:]}"
 
 
 def _safe_repr(value) -> str:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import io as _io
+import os
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -12,6 +13,7 @@ import numpy as np
 from .._validation import check_array
 from .arrays import MAX_CSV_BYTES, _one_line, read_npy, read_npz
 from .files import atomic_open, check_input_file
+from .safe import open_regular, shorten
 
 
 def _read_csv(path: Path) -> tuple[np.ndarray, list[str]]:
@@ -22,7 +24,8 @@ def _read_csv(path: Path) -> tuple[np.ndarray, list[str]]:
             "(store long trajectories as .npy)"
         )
     try:
-        with open(path, newline="", encoding="utf-8") as fh:
+        fd = open_regular(path, "trajectory file")  # a FIFO swapped in never blocks
+        with os.fdopen(fd, newline="", encoding="utf-8") as fh:
             rows = [r for r in csv.reader(fh) if r and not r[0].lstrip().startswith("#")]
     except UnicodeDecodeError as exc:
         raise ValueError(f"{path} is not a UTF-8 text CSV file ({_one_line(exc)})") from None
@@ -43,7 +46,8 @@ def _read_csv(path: Path) -> tuple[np.ndarray, list[str]]:
                 vals.append(float(cell))
             except ValueError:
                 raise ValueError(
-                    f"{path}, data row {lineno}, column {header[col]!r}: {cell!r} is not a "
+                    f"{path}, data row {lineno}, column {shorten(header[col])!r}: "
+                    f"{shorten(cell)!r} is not a "
                     "number (expected one numeric column per dimension under a header row)"
                 ) from None
         data.append(vals)

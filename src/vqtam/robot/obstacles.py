@@ -11,7 +11,8 @@ obstacle is a string:
 ``box:XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX``       an axis-aligned box
 ==========================================  ===========================================
 
-all in metres in the robot's base frame.
+all in metres in the robot's base frame, each coordinate and size finite and at most
+:data:`MAX_EXTENT_M` in magnitude (a sphere of radius 1e308 overflowed MuJoCo's geometry).
 """
 
 from __future__ import annotations
@@ -21,8 +22,20 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._validation import describe
+from ..io.safe import shorten
 
-__all__ = ["OBSTACLE_KINDS", "Box", "Floor", "Obstacle", "Sphere", "parse_obstacle"]
+#: Largest magnitude of an obstacle's coordinates and sizes, metres.
+MAX_EXTENT_M = 1_000.0
+
+__all__ = [
+    "MAX_EXTENT_M",
+    "OBSTACLE_KINDS",
+    "Box",
+    "Floor",
+    "Obstacle",
+    "Sphere",
+    "parse_obstacle",
+]
 
 
 class Obstacle:
@@ -79,15 +92,23 @@ class Box(Obstacle):
 
 
 def _numbers(spec: str, body: str, count: int, form: str) -> list[float]:
+    shown = shorten(spec)
     parts = [p.strip() for p in body.split(",")] if body.strip() else []
     if len(parts) != count:
-        raise ValueError(f"obstacle {spec!r}: expected {form} ({count} numbers), got {len(parts)}")
+        raise ValueError(
+            f"obstacle {shown!r}: expected {form} ({count} numbers), got {len(parts)}"
+        )
     try:
         values = [float(p) for p in parts]
     except ValueError:
-        raise ValueError(f"obstacle {spec!r}: expected {form} with numbers in metres") from None
+        raise ValueError(f"obstacle {shown!r}: expected {form} with numbers in metres") from None
     if not all(np.isfinite(values)):
-        raise ValueError(f"obstacle {spec!r}: the numbers must be finite")
+        raise ValueError(f"obstacle {shown!r}: the numbers must be finite")
+    if any(abs(v) > MAX_EXTENT_M for v in values):
+        raise ValueError(
+            f"obstacle {shown!r}: every number must be within +-{MAX_EXTENT_M:g} m, got "
+            f"{max(values, key=abs):g}"
+        )
     return values
 
 
@@ -102,7 +123,7 @@ def _floor(spec: str, body: str) -> Floor:
 def _sphere(spec: str, body: str) -> Sphere:
     x, y, z, r = _numbers(spec, body, 4, "sphere:X,Y,Z,R")
     if r <= 0:
-        raise ValueError(f"obstacle {spec!r}: the radius must be > 0, got {r:g}")
+        raise ValueError(f"obstacle {shorten(spec)!r}: the radius must be > 0, got {r:g}")
     return Sphere((x, y, z), r)
 
 
@@ -110,7 +131,7 @@ def _box(spec: str, body: str) -> Box:
     v = _numbers(spec, body, 6, "box:XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX")
     lo, hi = v[:3], v[3:]
     if any(a >= b for a, b in zip(lo, hi, strict=True)):
-        raise ValueError(f"obstacle {spec!r}: every minimum must be below its maximum")
+        raise ValueError(f"obstacle {shorten(spec)!r}: every minimum must be below its maximum")
     return Box(tuple(lo), tuple(hi))
 
 
@@ -134,7 +155,7 @@ def parse_obstacle(spec) -> Obstacle:
     kind = kind.strip().lower()
     if not sep or kind not in OBSTACLE_KINDS:
         raise ValueError(
-            f"unknown obstacle spec {spec!r}; expected one of floor:z=Z, sphere:X,Y,Z,R, "
+            f"unknown obstacle spec {shorten(spec)!r}; expected one of floor:z=Z, sphere:X,Y,Z,R, "
             "box:XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX (metres, base frame)"
         )
     return OBSTACLE_KINDS[kind](spec, body)

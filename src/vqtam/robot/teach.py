@@ -18,7 +18,25 @@ import numpy as np
 from .._validation import check_array
 from .plant import Plant
 
-__all__ = ["teach"]
+__all__ = ["TeachingFault", "teach"]
+
+
+class TeachingFault(RuntimeError):
+    """The plant stopped (or failed) while it was guided to a via point.
+
+    ``via_point`` is its index; ``stop_reason`` the plant's own (``"collision"``, ...) or
+    ``"plant_error"``; the plant's exception is the ``__cause__``.
+    """
+
+    def __init__(self, via_point: int, exc: BaseException) -> None:
+        from ..io.safe import shorten
+
+        self.via_point = via_point
+        self.stop_reason = getattr(exc, "stop_reason", "plant_error")
+        super().__init__(
+            f"teaching via point {via_point}: the plant stopped ({type(exc).__name__}: "
+            f"{shorten(str(exc), 200)})"
+        )
 
 
 def teach(
@@ -54,6 +72,9 @@ def teach(
     ------
     ValueError
         Via points of the wrong shape or not finite; a measurement missing or not finite.
+    TeachingFault
+        The plant raised while moving or measuring (a protective stop of the MuJoCo plant, a
+        FloatingPointError of a diverging simulation, a driver's error).
     """
     if not isinstance(plant, Plant):
         raise TypeError(f"plant must be a vqtam.robot.Plant, got {type(plant).__name__}")
@@ -67,8 +88,11 @@ def teach(
             states[k] = states[taught[key]]
             stamps[k] = stamps[taught[key]]
             continue
-        plant.command(point)
-        m = plant.read(timeout)
+        try:
+            plant.command(point)
+            m = plant.read(timeout)
+        except (RuntimeError, ArithmeticError, OSError) as exc:
+            raise TeachingFault(k, exc) from exc
         if m is None:
             raise ValueError(f"teaching via point {k}: the plant returned no measurement")
         q = np.asarray(m.q, dtype=float)
