@@ -463,6 +463,7 @@ _CORE = {
     "datetime",
     "difflib",
     "errno",
+    "fcntl",
     "functools",
     "html",
     "importlib",

@@ -67,18 +67,27 @@ def shorten(value, limit: int = MAX_ECHO) -> str:
     return f"{one[:limit]}... ({len(text):,} characters)"
 
 
-#: Longest error line printed (user input quoted in it is cut first, word by word).
-MAX_LINE = 480
+#: Longest error line printed, and longest run without whitespace kept whole in it (user
+#: input quoted in a line is cut first, word by word; a file's path stays whole up to
+#: :data:`MAX_PATH_ECHO`).
+MAX_LINE, MAX_WORD, MAX_PATH_ECHO = 1000, 240, 1024
 
 
 def shorten_line(text: str, limit: int = MAX_LINE) -> str:
-    """One line of at most about ``limit`` characters: every whitespace-free run longer than
-    :data:`MAX_ECHO` is cut by :func:`shorten`, then the middle of a line still too long
-    gives way, so its start (what failed) and its end (what to do) stay readable."""
-    words = str(text)[: 64 * limit].split()
-    if len(str(text)) > 64 * limit:
-        words.append(f"... ({len(str(text)):,} characters)")
-    line = " ".join(shorten(w) if len(w) > MAX_ECHO else w for w in words)
+    """One line of at most about ``limit`` characters.
+
+    Every whitespace-free run longer than :data:`MAX_WORD` (:data:`MAX_PATH_ECHO` for a path,
+    a run with a ``/``) is cut by :func:`shorten`; then the middle of a line still too long
+    gives way, so its start (what failed) and its end (what to do) stay readable.
+    """
+    text = str(text)
+    words = text[: 64 * limit].split()
+    if len(text) > 64 * limit:
+        words.append(f"... ({len(text):,} characters)")
+    line = " ".join(
+        shorten(w, MAX_WORD) if len(w) > (MAX_PATH_ECHO if "/" in w else MAX_WORD) else w
+        for w in words
+    )
     if len(line) <= limit:
         return line
     head, tail = (2 * limit) // 3, limit // 3
@@ -136,7 +145,7 @@ def open_regular(path, what: str = "file") -> int:
     try:
         fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_CLOEXEC)
     except FileNotFoundError:
-        raise FileNotFoundError(f"{what} {path} does not exist") from None
+        raise FileNotFoundError(f"{what} {path}: No such file or directory") from None
     except OSError as exc:
         raise ValueError(f"{what} {path}: cannot be read ({exc.strerror})") from None
     st = os.fstat(fd)
