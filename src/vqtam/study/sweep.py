@@ -83,7 +83,10 @@ def _connect(address: str):
         )
     try:
         return _within_deadline(
-            lambda: Client(address, timeout=f"{CONNECT_TIMEOUT_S}s"), address, "connecting"
+            # distributed's own refusal (a closed port) comes inside the deadline
+            lambda: Client(address, timeout=f"{0.8 * CONNECT_TIMEOUT_S}s"),
+            address,
+            "connecting",
         )
     except ValueError as exc:
         raise ConnectionError(
