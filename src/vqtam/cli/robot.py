@@ -15,13 +15,19 @@ Angles in files are radians; flags that take degrees say so (``--...-deg``).
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 import numpy as np
 
 from . import CLIError
 from .plant_options import add_plant_options, make_plant_from_args
+from .requests import (
+    MAX_FRAMES,
+    MAX_PANELS,
+    check_plot_outputs,
+    refuse_memory_stop,
+    subsample,
+)
 from .supervisor_options import add_dense_options, add_supervisor_options, supervisor_from_args
 from .types import finite_float, gif_fps, nonneg_int, positive_int
 
@@ -165,7 +171,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     if args.via_period is not None or args.duration is not None:
         raise CLIError("--via-period and --duration need --dense MODE")
     log = reproduce(model, plant, initial, steps, supervisor, args.output, meta=meta)
-    _refuse_memory_stop(log, args.output)
+    refuse_memory_stop(log, args.output)
     line = (
         f"{log.n_steps} of {steps} steps on the {args.plant} {robot}; stop: "
         f"{log.stop_reason} ({log.stop_message})"
@@ -216,7 +222,7 @@ def _reproduce_dense(args, model, plant, initial, supervisor, meta, seqs, robot)
         )
     except (TypeError, ValueError) as exc:
         raise CLIError(str(exc)) from None
-    _refuse_memory_stop(log, args.output)
+    refuse_memory_stop(log, args.output)
     n_ticks = round(duration / dt)
     per_tick = 1e6 * float(np.median(log.step_time)) if log.n_steps else 0.0
     rate = getattr(plant, "realtime_factor", None)
@@ -229,15 +235,6 @@ def _reproduce_dense(args, model, plant, initial, supervisor, meta, seqs, robot)
     if getattr(args, "video", None) is not None:
         _write_video(plant, args.video)
     return 0
-
-
-def _refuse_memory_stop(log, path: Path) -> None:
-    """A run that ran out of memory is an error (exit 2), not a stop like a fault's."""
-    if "MemoryError" in log.stop_message:
-        raise CLIError(
-            f"out of memory at step {log.stop_step} ({log.stop_reason}); {path} holds the "
-            f"{log.n_steps} steps done: ask for fewer steps or a shorter duration"
-        )
 
 
 def _write_video(plant, path: Path) -> None:
@@ -254,32 +251,13 @@ def _write_video(plant, path: Path) -> None:
 
 
 # ---------------------------------------------------------------------------- plot
-#: Most panels of ``plot --states`` and frames of ``plot --gif`` (a longer log is subsampled:
-#: 2,000 panels took 2.9 GB and more than 100 s).
-MAX_PANELS, MAX_FRAMES = 36, 240
-
-
-def _subsample(traj: np.ndarray, most: int, flag: str, what: str) -> np.ndarray:
-    """Every k-th state of ``traj`` (the last kept) so that at most ``most`` remain; says so."""
-    n = len(traj)
-    if n <= most:
-        return traj
-    keep = np.unique(np.linspace(0, n - 1, most).round().astype(int))  # both ends kept
-    print(
-        f"vqtam plot: {flag}: {n} states, drawn about every {(n - 1) / (most - 1):.3g}th "
-        f"({len(keep)} {what}, at most {most}; the first and the last kept)",
-        file=sys.stderr,
-    )
-    return traj[keep]
-
-
 def _cmd_plot(args: argparse.Namespace) -> int:
     from ..robot import eight_for, read_log
     from ..robot import figures as F
 
     out = args.output or args.log.with_suffix(".png")
     if args.output is None:  # the default output is checked like a named one
-        _check_outputs(args, out)
+        check_plot_outputs(args, out)
     log = read_log(args.log)
     robot = F.log_robot(log, args.robot)
     name = args.eight or log.meta.get("eight")
@@ -289,34 +267,15 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     written = [str(out)]
     traj = log.trajectory(include_start=True)
     if args.states is not None:
-        panels = _subsample(traj, MAX_PANELS, "--states", "panels")
+        panels = subsample(traj, MAX_PANELS, "--states", "panels")
         F.save_figure(F.plot_states(panels, desired=eight, robot=robot, title=title), args.states)
         written.append(str(args.states))
     if args.gif is not None:
-        frames = _subsample(traj, MAX_FRAMES, "--gif", "frames")
+        frames = subsample(traj, MAX_FRAMES, "--gif", "frames")
         F.animate(frames, args.gif, desired=eight, robot=robot, fps=args.fps, title=title)
         written.append(str(args.gif))
     print("wrote " + ", ".join(written))
     return 0
-
-
-def _check_outputs(args: argparse.Namespace, out: Path) -> None:
-    """Refuse a default output (LOG with .png) that is the log, a non-file, or --states/--gif."""
-    import os
-
-    from ..io import check_output_path
-
-    flag = f"-o/--output (default {out})"
-    try:
-        check_output_path(out, [args.log], what=flag)
-    except ValueError as exc:
-        raise CLIError(str(exc)) from None
-    for other, path in (("--states", args.states), ("--gif", args.gif)):
-        if path is not None and os.path.realpath(path) == os.path.realpath(out):
-            raise CLIError(
-                f"{other} {path} is also the path of {flag}; give each output its own file "
-                "(-o PNG names the first)"
-            )
 
 
 def register(sub) -> None:
