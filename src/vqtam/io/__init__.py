@@ -12,6 +12,11 @@ before anything is allocated; model metadata must be a JSON object of bounded de
 every field has the type and range a fitted model has; a loaded model is checked like a
 freshly fitted one (finite weights and statistics, a usable winner mask). Every refusal is a
 ``ValueError`` whose one-line message names the file and what was expected.
+
+:mod:`vqtam.io.safe` holds the shared rules behind both: files created exclusively, never
+through a link (the crash journal), names read from a file kept inside their folder (a
+report's manifest), user files read only when regular and bounded, and user input quoted in
+a message cut to a readable length.
 """
 
 from __future__ import annotations
