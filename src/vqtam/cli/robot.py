@@ -22,6 +22,13 @@ import numpy as np
 from . import CLIError
 from .core import INITIAL_HELP
 from .plant_options import add_plant_options, make_plant_from_args
+from .requests import (
+    MAX_FRAMES,
+    MAX_PANELS,
+    check_plot_outputs,
+    refuse_memory_stop,
+    subsample,
+)
 from .supervisor_options import add_dense_options, add_supervisor_options, supervisor_from_args
 from .types import finite_float, gif_fps, nonneg_int, positive_int
 
@@ -40,6 +47,7 @@ def _cmd_teach(args: argparse.Namespace) -> int:
     from ..io import read_trajectory, write_trajectory
     from ..robot import EIGHT_NAMES, eight_for, read_joint_state_bag, resolve_arm
     from ..robot import teach as teach_fn
+    from ..robot.teach import TeachingFault
     from ..robot.via_points import joint_via_points, read_via_points
 
     robot = _robot_name(args)
@@ -87,7 +95,10 @@ def _cmd_teach(args: argparse.Namespace) -> int:
                 "angles (radians) per row"
             )
     plant = make_plant_from_args(args, via[0])
-    states = teach_fn(plant, via)
+    try:
+        states = teach_fn(plant, via)
+    except TeachingFault as exc:
+        raise CLIError(f"{exc} on the {args.plant} {robot}; nothing was written") from None
     write_trajectory(args.output, states)
     err = np.rad2deg(np.sqrt(np.mean((states - via) ** 2)))
     print(
@@ -113,6 +124,12 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     from ..robot import eight_for, parse_obstacle, reproduce, resolve_arm
 
     obstacles = [parse_obstacle(s) for s in args.obstacle]  # bad specs fail before loading
+    if getattr(args, "video", None) is not None:  # checked before the run, not after it
+        if args.plant != "mujoco":
+            raise CLIError("--video needs --plant mujoco (use `vqtam plot --gif` for the others)")
+        from ..robot.mujoco.render import check_video_path
+
+        check_video_path(args.video)
     robot = _robot_name(args)
     n_joints = resolve_arm(robot).n
     model = load(args.model)
@@ -170,6 +187,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     if args.via_period is not None or args.duration is not None:
         raise CLIError("--via-period and --duration need --dense MODE")
     log = reproduce(model, plant, initial, steps, supervisor, args.output, meta=meta)
+    refuse_memory_stop(log, args.output)
     line = (
         f"{log.n_steps} of {steps} steps on the {args.plant} {robot}; stop: "
         f"{log.stop_reason} ({log.stop_message})"
@@ -202,6 +220,10 @@ def _reproduce_dense(args, model, plant, initial, supervisor, meta, seqs, robot)
     if duration is None:
         n = len(seqs[args.start]) if seqs else 1
         duration = n * (args.via_period if args.dense == "via_points" else dt)
+    from .guards import check_ticks
+
+    what = f"the default --duration (one lap, {duration:g} s)"
+    check_ticks(duration, what if args.duration is None else f"--duration {duration:g}", dt)
     try:
         log = reproduce_dense(
             model,
@@ -216,6 +238,7 @@ def _reproduce_dense(args, model, plant, initial, supervisor, meta, seqs, robot)
         )
     except (TypeError, ValueError) as exc:
         raise CLIError(str(exc)) from None
+    refuse_memory_stop(log, args.output)
     n_ticks = round(duration / dt)
     per_tick = 1e6 * float(np.median(log.step_time)) if log.n_steps else 0.0
     rate = getattr(plant, "realtime_factor", None)
@@ -248,20 +271,24 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     from ..robot import eight_for, read_log
     from ..robot import figures as F
 
+    out = args.output or args.log.with_suffix(".png")
+    if args.output is None:  # the default output is checked like a named one
+        check_plot_outputs(args, out)
     log = read_log(args.log)
     robot = F.log_robot(log, args.robot)
     name = args.eight or log.meta.get("eight")
     eight = eight_for(robot, name) if name else None
-    out = args.output or args.log.with_suffix(".png")
     title = f"{args.log.name}: {log.n_steps} steps, stop {log.stop_reason}"
     F.save_figure(F.plot_log(log, eight, robot=robot, title=title), out)
     written = [str(out)]
     traj = log.trajectory(include_start=True)
     if args.states is not None:
-        F.save_figure(F.plot_states(traj, desired=eight, robot=robot, title=title), args.states)
+        panels = subsample(traj, MAX_PANELS, "--states", "panels")
+        F.save_figure(F.plot_states(panels, desired=eight, robot=robot, title=title), args.states)
         written.append(str(args.states))
     if args.gif is not None:
-        F.animate(traj, args.gif, desired=eight, robot=robot, fps=args.fps, title=title)
+        frames = subsample(traj, MAX_FRAMES, "--gif", "frames")
+        F.animate(frames, args.gif, desired=eight, robot=robot, fps=args.fps, title=title)
         written.append(str(args.gif))
     print("wrote " + ", ".join(written))
     return 0
