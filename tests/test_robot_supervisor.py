@@ -202,7 +202,7 @@ def test_a_jump_above_the_velocity_bound_is_not_sent(model, tmp_path):
 def test_a_setpoint_in_collision_is_not_sent(model, tmp_path):
     # a small ball around the tool position of state K + 1, the one step K aims at
     ball = "sphere:{:.6f},{:.6f},{:.6f},0.03".format(*EIGHT.points[K + 1])
-    sup = Supervisor(obstacles=[ball], link_radius=0.02)
+    sup = Supervisor(obstacles=[ball], link_radius=0.02, geometry="skeleton")
     plant = FaultyPlant()
     log, path = run(model, plant, tmp_path, sup)
     check_stop(log, path, plant, "collision", K, sent_faulty=False)
@@ -214,7 +214,7 @@ def test_a_measured_collision_stops(model, tmp_path):
     def sagging(plant, m):
         return Measurement(m.q + np.array([0, -25 * DEG, 0, 0, 0, 0]), m.timestamp)
 
-    sup = Supervisor(obstacles=["floor:z=0.2"], max_joint_step=None)
+    sup = Supervisor(obstacles=["floor:z=0.2"], max_joint_step=None, geometry="skeleton")
     plant = FaultyPlant(sagging)
     log, path = run(model, plant, tmp_path, sup)
     check_stop(log, path, plant, "collision", K, sent_faulty=True)

@@ -240,13 +240,13 @@ def test_the_point_check_misses_the_thin_sphere_the_sweep_catches(tmp_path):
     for q in (a, b):  # at the setpoints the arm is clear of it
         assert ball.signed_distance(arm_points(q)[0]).min() > clearance
     plant = KinematicPuma(0.0, random_state=1)
-    points = Supervisor(obstacles=[ball], link_radius=clearance, swept=False)
+    points = Supervisor(obstacles=[ball], link_radius=clearance, swept=False, geometry="skeleton")
     missed, _, _ = sparse(None, tmp_path, points, plant=plant)
     assert missed.completed
     log, path, drv = sparse(
         None,
         tmp_path,
-        Supervisor(obstacles=[ball], link_radius=clearance),
+        Supervisor(obstacles=[ball], link_radius=clearance, geometry="skeleton"),
         plant=KinematicPuma(0.0, random_state=1),
         at=K,
     )
@@ -265,12 +265,19 @@ def test_the_swept_check_stops_the_dynamic_arm_before_contact(tmp_path):
 
     hit = DynamicPuma(q0=EIGHT.cycle[0], record=True, settle_time=0.3)
     sparse(
-        None, tmp_path, Supervisor(obstacles=[ball], link_radius=clearance, swept=False), plant=hit
+        None,
+        tmp_path,
+        Supervisor(obstacles=[ball], link_radius=clearance, swept=False, geometry="skeleton"),
+        plant=hit,
     )
     assert closest(hit) < 0  # without the sweep the arm goes through the ball
     safe = DynamicPuma(q0=EIGHT.cycle[0], record=True, settle_time=0.3)
     log, path, drv = sparse(
-        None, tmp_path, Supervisor(obstacles=[ball], link_radius=clearance), plant=safe, at=K
+        None,
+        tmp_path,
+        Supervisor(obstacles=[ball], link_radius=clearance, geometry="skeleton"),
+        plant=safe,
+        at=K,
     )
     check_stop(log, path, drv, "collision", K)
     assert closest(safe) > 0  # stopped before contact

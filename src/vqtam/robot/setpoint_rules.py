@@ -15,6 +15,11 @@ from .rules import Stop, _deg, speed_stop
 __all__ = ["SetpointRules"]
 
 
+def _other(obstacle) -> str:
+    text = str(obstacle)
+    return text if text.endswith("(self-collision)") else f"obstacle {text}"
+
+
 class SetpointRules:
     """Mixin of :class:`~vqtam.robot.Supervisor`: the rules before a setpoint is sent."""
 
@@ -44,7 +49,7 @@ class SetpointRules:
 
         The point check of ``q`` alone when ``q_from`` is None or ``swept=False``.
         """
-        if not self.obstacles:
+        if self.skeleton_ is None:
             return None
         hit = self.skeleton_.sweep(q_from, q, self._spacing)
         if hit is None:
@@ -54,7 +59,7 @@ class SetpointRules:
         return Stop(
             "collision",
             f"{what}: {hit.label} at ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}) m is "
-            f"{hit.distance:.3f} m from obstacle {hit.obstacle} (clearance "
+            f"{hit.distance:.3f} m from {_other(hit.obstacle)} (clearance "
             f"{self.link_radius:.3f} m){where}",
         )
 

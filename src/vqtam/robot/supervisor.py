@@ -35,11 +35,16 @@ Thresholds
 joint limits
     the plant's ``qlim`` shrunk by ``limit_margin`` on both sides.
 collision
-    the arm polyline from the toolbox's ``fkine_all`` (links and tool point,
-    :func:`vqtam.robot.kinematics.arm_points`) closer than ``link_radius`` to an obstacle, at
+    ``geometry="mesh"`` (default): the arm's collision model
+    (:mod:`vqtam.robot.arm_geometry`: capsules containing the link meshes, pedestal and tool
+    included; the MuJoCo scene collides the same capsules) closer than ``link_radius`` (the
+    clearance) to an obstacle, or two non-adjacent links touching (``self_collision``), at
     the configuration and (``swept=True``) at configurations along the joint-space segment
     from the previous one, so close that no point of the arm moves more than
-    ``sweep_spacing`` (default ``link_radius``) between two of them.
+    ``sweep_spacing`` / 2 (default ``link_radius`` / 2) from a checked one
+    (:mod:`vqtam.robot.arm_collision`, with the proof). ``geometry="skeleton"``: the old
+    model, the polyline through the frame origins with radius ``link_radius``
+    (:mod:`vqtam.robot.collision`; also used for an arm with a prismatic joint).
 speed
     ``max_joint_speed``, rad/s per joint; ``"auto"``: the plant's ``qd_max`` or its toolbox
     model's ``qdlim`` when it has them (the PUMA 560 model has none: give
@@ -80,7 +85,8 @@ from typing import Any
 
 import numpy as np
 
-from .._validation import check_int, check_real
+from .._validation import check_choice, check_int, check_real
+from .arm_collision import ArmCollision
 from .collision import ArmSkeleton
 from .motion_rules import MotionRules
 from .obstacles import Obstacle, parse_obstacle
@@ -93,6 +99,12 @@ __all__ = ["PUMA560_JOINT_SPEED", "STOP_REASONS", "Stop", "Supervisor"]
 #: Joint speed limits of the PUMA 560, rad/s (joints 1-6): the one place they are written
 #: (every use reads this constant). docs/robot.md, "Joint speed limits", gives the source.
 PUMA560_JOINT_SPEED = np.deg2rad([100.0, 95.0, 100.0, 150.0, 130.0, 110.0])
+
+#: Collision models of the supervisor: name -> what the arm is.
+GEOMETRIES = {
+    "mesh": "capsules containing the link meshes (vqtam.robot.arm_geometry)",
+    "skeleton": "the polyline through the frame origins, with radius link_radius",
+}
 
 
 class Supervisor(SetpointRules, MotionRules):
@@ -109,7 +121,8 @@ class Supervisor(SetpointRules, MotionRules):
     obstacles : sequence of Obstacle or spec strings, default=()
         E.g. ``["floor:z=0.1", "sphere:0.5,0,0.3,0.1"]``.
     link_radius : float, default=0.05
-        Clearance between the arm's polyline and an obstacle, metres.
+        Clearance between the arm's geometry and an obstacle, metres (the skeleton's radius
+        with ``geometry="skeleton"``).
     samples_per_link : int, default=4
         Points tested per link.
     max_joint_step : float, array of shape (n_joints,), "auto" or None, default="auto"
@@ -140,6 +153,11 @@ class Supervisor(SetpointRules, MotionRules):
         Consecutive readings equal to the setpoint sent (exactly) that stop the run.
     command_timeout : float or None, default=10.0
         Wall seconds a driver's ``command``/``track`` may take; None: no deadline.
+    geometry : {"mesh", "skeleton"}, default="mesh"
+        The arm's collision model (see the module docstring).
+    self_collision : bool, default=True
+        Stop when two non-adjacent links' capsules touch (``geometry="mesh"``; needs the
+        plant's ``robot``).
 
     Attributes
     ----------
@@ -174,6 +192,8 @@ class Supervisor(SetpointRules, MotionRules):
         max_tracking_error: float | None = None,
         echo_readings: Any = "auto",
         command_timeout: float | None = 10.0,
+        geometry: str = "mesh",
+        self_collision: bool = True,
     ) -> None:
         self.timeout = (
             None if timeout is None else check_real(timeout, "timeout", low=0.0, low_open=True)
@@ -241,6 +261,8 @@ class Supervisor(SetpointRules, MotionRules):
             if command_timeout is None
             else check_real(command_timeout, "command_timeout", low=0.0, low_open=True)
         )
+        self.geometry = check_choice(geometry, "geometry", GEOMETRIES)
+        self.self_collision = bool(self_collision)
 
     _check_positive = staticmethod(check_positive)
 
@@ -257,6 +279,7 @@ class Supervisor(SetpointRules, MotionRules):
             frozen_readings=None,
             echo_readings=None,
             command_timeout=None,
+            self_collision=False,
         )
 
     def __repr__(self) -> str:
@@ -307,7 +330,8 @@ class Supervisor(SetpointRules, MotionRules):
             self.qlim_ = None
         else:
             self.qlim_ = np.vstack([qlim[0] + self.limit_margin, qlim[1] - self.limit_margin])
-        self.robot_ = plant.robot if self.obstacles else None
+        wants_self = self.self_collision and self.geometry == "mesh"
+        self.robot_ = plant.robot if (self.obstacles or wants_self) else None
         if self.obstacles and self.robot_ is None:
             raise ValueError("collision checks need a kinematic model: plant.robot is None")
         self.max_joint_step_ = resolve_step(
@@ -319,11 +343,7 @@ class Supervisor(SetpointRules, MotionRules):
         self.echo_readings_ = resolve_echo(self.echo_readings, plant)
         self.max_joint_speed_ = resolve_speed(self.max_joint_speed, plant, self.n_joints_)
         self.period_ = None if period is None else float(period)
-        self.skeleton_ = (
-            ArmSkeleton(self.robot_, self.samples_per_link, self.obstacles, self.link_radius)
-            if self.obstacles
-            else None
-        )
+        self.skeleton_ = self._collision_model(wants_self)
         self._spacing = (
             None if not self.swept else (self.sweep_spacing or max(self.link_radius, 1e-3))
         )
@@ -336,13 +356,35 @@ class Supervisor(SetpointRules, MotionRules):
         self.max_tracking_error_seen_ = 0.0
         self._model, self._n_checked = model, 0  # for the sizing hint of an early novelty stop
 
+    def _collision_model(self, wants_self: bool) -> Any:
+        """The run's collision model (ArmCollision, ArmSkeleton) or None (nothing to check)."""
+        if self.robot_ is None or not (self.obstacles or wants_self):
+            return None
+        self.collision_model_ = "skeleton"
+        if self.geometry == "mesh":
+            try:
+                model = ArmCollision(
+                    self.robot_, self.obstacles, self.link_radius, self.self_collision
+                )
+            except ValueError:  # a prismatic joint: the skeleton's check
+                model = None
+            if model is not None:
+                self.collision_model_ = f"mesh capsules ({model.geometry.source})"
+                return model
+        if not self.obstacles:
+            return None
+        return ArmSkeleton(self.robot_, self.samples_per_link, self.obstacles, self.link_radius)
+
     def info(self) -> dict[str, Any]:
         """The resolved thresholds of the new rules, for the log's metadata."""
         return {
             "max_joint_speed": (
                 None if self.max_joint_speed_ is None else self.max_joint_speed_.tolist()
             ),
-            "swept_collision": bool(self.swept and self.obstacles),
+            "swept_collision": bool(self.swept and self.skeleton_ is not None),
+            "collision_model": getattr(self, "collision_model_", None)
+            if self.skeleton_ is not None
+            else None,
             "frozen_readings": self.frozen_readings,
             "max_tracking_error": self.max_tracking_error,
             "echo_readings": self.echo_readings_,

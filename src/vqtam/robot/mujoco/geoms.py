@@ -16,10 +16,19 @@ import numpy as np
 
 from ..obstacles import Box, Floor, Obstacle, Sphere, parse_obstacle
 
-__all__ = ["ARM_GROUP", "OBSTACLE_GROUP", "add_obstacles", "add_payload", "read_stl"]
+__all__ = [
+    "ARM_GROUP",
+    "COLLISION_GROUP",
+    "OBSTACLE_GROUP",
+    "add_capsules",
+    "add_obstacles",
+    "add_payload",
+    "read_stl",
+]
 
-#: Geom groups: the arm's collision geoms, the obstacles (for rendering filters).
-ARM_GROUP, OBSTACLE_GROUP = 1, 2
+#: Geom groups: the arm's meshes (visual), the obstacles, the arm's collision capsules (for
+#: rendering filters: MuJoCo's viewer shows groups 0-2 by default, so the capsules are hidden).
+ARM_GROUP, OBSTACLE_GROUP, COLLISION_GROUP = 1, 2, 3
 
 _ARM_RGBA = (0.55, 0.58, 0.62, 1.0)
 _OBSTACLE_RGBA = (0.85, 0.25, 0.2, 0.6)
@@ -71,7 +80,7 @@ def _quat(R: np.ndarray) -> np.ndarray:
 
 
 def _add_mesh(spec: Any, body: Any, name: str, tri: np.ndarray, T: np.ndarray) -> None:
-    """Add a mesh geom (triangles in frame T of ``body``) for collision and rendering."""
+    """Add a visual mesh geom (triangles in frame T of ``body``); it collides with nothing."""
     mj = _mujoco()
     mesh = spec.add_mesh(name=name)
     mesh.uservert = tri.reshape(-1).tolist()
@@ -83,10 +92,38 @@ def _add_mesh(spec: Any, body: Any, name: str, tri: np.ndarray, T: np.ndarray) -
         pos=T[:3, 3],
         quat=_quat(T[:3, :3]),
         rgba=_ARM_RGBA,
-        contype=1,
+        contype=0,
         conaffinity=0,
         group=ARM_GROUP,
     )
+
+
+def add_capsules(body: Any, geometry: Any, link: int, T: np.ndarray, moving: bool = True) -> None:
+    """Add the collision capsules of ``link`` (``geometry``: an :class:`~vqtam.robot.
+    arm_geometry.ArmGeometry`, capsules in the link's frame) to ``body``, whose frame holds
+    the link's frame at ``T`` (4, 4). ``moving=False`` (the pedestal): no contacts."""
+    mj = _mujoco()
+    for c in np.flatnonzero(geometry.link == link):
+        a = T[:3, :3] @ geometry.p0[c] + T[:3, 3]
+        b = T[:3, :3] @ geometry.p1[c] + T[:3, 3]
+        kind = mj.mjtGeom.mjGEOM_CAPSULE
+        if np.linalg.norm(b - a) < 1e-9:  # a ball: MuJoCo's capsule needs a length
+            kind, size, place = mj.mjtGeom.mjGEOM_SPHERE, [geometry.radius[c], 0, 0], {"pos": a}
+        else:
+            size = [geometry.radius[c], 0, 0]
+            place = {"fromto": np.concatenate([a, b])}
+        body.add_geom(
+            name=f"collision{c}",
+            type=kind,
+            size=size,
+            rgba=(0.2, 0.6, 0.9, 0.3),
+            contype=1 if moving else 0,
+            conaffinity=0,
+            group=COLLISION_GROUP,
+            mass=0.0,
+            density=0.0,
+            **place,
+        )
 
 
 def add_obstacles(spec: Any, obstacles, clearance: float) -> list[str]:

@@ -16,7 +16,9 @@ and the toolbox's arm are one arm:
   only (0.35 kg m^2); MuJoCo needs a physical inertia, so the two axes that cannot move get half
   of it each, which changes no joint torque (link 1 only turns about the fixed base axis);
 - **geometry**: the link meshes rtb-data ships with the toolbox's DH PUMA
-  (``meshes/UNIMATE/puma560/link{0..6}.stl``, in the DH link frames). The
+  (``meshes/UNIMATE/puma560/link{0..6}.stl``, in the DH link frames) as visual geoms; the
+  collision geoms are the capsules of :func:`vqtam.robot.arm_geometry.arm_geometry` that
+  contain them (the supervisor's collision model). The
   ``unimation_puma560_description`` package's ``puma_link*.stl`` (in inches) are placed by a
   URDF whose joint frames do not follow the DH frames (no choice of joint signs and 90-degree
   offsets brings link 3 within 4 cm), so that URDF is not used.
@@ -41,12 +43,14 @@ from typing import Any
 import numpy as np
 
 from ..._validation import check_real
+from ..arm_geometry import arm_geometry
 from .geoms import (
     ARM_GROUP,
     OBSTACLE_GROUP,
     _add_mesh,
     _mujoco,
     _quat,
+    add_capsules,
     add_obstacles,
     add_payload,
     read_stl,
@@ -159,7 +163,8 @@ def puma560_spec(
     if geometry:
         base = read_stl(meshes / "link0.stl")
         _add_mesh(spec, spec.worldbody, "link0", base, np.eye(4))  # the pedestal, on z = 0
-        spec.worldbody.geoms[-1].contype = 0  # the fixed pedestal never moves: no checks
+        caps = arm_geometry(robot)  # the collision capsules the supervisor checks too
+        add_capsules(spec.worldbody, caps, 0, np.eye(4), moving=False)  # it never moves
 
     # for rendering only: a light and a ground plane that collides with nothing
     spec.worldbody.add_light(name="sun", pos=[0.5, -1.0, 3.0], dir=[-0.2, 0.3, -1.0])
@@ -205,6 +210,7 @@ def puma560_spec(
         body.explicitinertial = True
         if geometry:
             _add_mesh(spec, body, f"link{i + 1}", read_stl(meshes / f"link{i + 1}.stl"), F)
+            add_capsules(body, caps, i + 1, F)
         if i == len(robot.links) - 1:
             flange = body
             site_pos = F @ np.array([0.0, 0.0, FLANGE_OFFSET, 1.0])
