@@ -165,7 +165,10 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
             f" deg, measured {np.rad2deg(nrmse(des, log.measured)):.3f} deg"
         )
     per_step = 1e6 * float(np.median(log.model_time + log.supervisor_time)) if log.n_steps else 0
-    print(line + f"; model + supervisor {per_step:.1f} us/step; wrote {args.output}")
+    print(
+        line
+        + f"; model + supervisor {per_step:.1f} us/step{_saturation(log)}; wrote {args.output}"
+    )
     if getattr(args, "video", None) is not None:
         _write_video(plant, args.video)
     return 0
@@ -207,11 +210,19 @@ def _reproduce_dense(args, model, plant, initial, supervisor, meta, seqs, robot)
     print(
         f"{log.n_steps} of {n_ticks} control ticks ({args.dense}, {1 / dt:g} Hz) on the "
         f"{args.plant} {robot}; stop: {log.stop_reason} ({log.stop_message}); {per_tick:.1f} "
-        f"us/tick{speed}; wrote {args.output}"
+        f"us/tick{speed}{_saturation(log)}; wrote {args.output}"
     )
     if getattr(args, "video", None) is not None:
         _write_video(plant, args.video)
     return 0
+
+
+def _saturation(log) -> str:
+    """ "; torque at a limit in S of N physics steps" from the log (empty: not counted)."""
+    sat, n = log.meta.get("torque_saturated_steps"), log.meta.get("physics_steps")
+    if sat is None or not n:
+        return ""
+    return f"; torque at a limit in {sat} of {n} physics steps ({sat / n:.1%})"
 
 
 def _write_video(plant, path: Path) -> None:

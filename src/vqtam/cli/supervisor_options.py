@@ -112,6 +112,22 @@ def add_supervisor_options(s: argparse._ArgumentGroup) -> None:
         "limits; none for the PUMA 560) or 'off' (auto)",
     )
     s.add_argument(
+        "--speed-policy",
+        choices=("stop", "scale"),
+        default="stop",
+        help="a setpoint whose motion would exceed --max-speed-deg: 'stop' (refuse it before "
+        "it is sent, the default) or 'scale' (the plant stretches the motion in time to the "
+        "speed and torque limits)",
+    )
+    s.add_argument(
+        "--collision-geometry",
+        choices=("mesh", "skeleton"),
+        default="mesh",
+        help="the arm's collision model: 'mesh' (capsules containing the link meshes, with "
+        "self-collision; the default) or 'skeleton' (the frame-origin polyline, radius "
+        "--link-radius)",
+    )
+    s.add_argument(
         "--no-swept",
         action="store_true",
         help="check collisions at the setpoints only, not along the motion between them",
@@ -193,6 +209,8 @@ def supervisor_from_args(args: argparse.Namespace, obstacles: list, n_joints: in
         novelty_margin=float(np.deg2rad(args.novelty_margin_deg)),
         swept=not args.no_swept,
         sweep_spacing=spacing,
+        speed_policy=getattr(args, "speed_policy", "stop"),
+        geometry=getattr(args, "collision_geometry", "mesh"),
         max_joint_speed=speed,
         frozen_readings=_off(args.frozen_readings),
         frozen_motion=float(np.deg2rad(args.frozen_motion_deg)),

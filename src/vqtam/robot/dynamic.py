@@ -105,6 +105,13 @@ class DynamicArm(PhysicsPlant):
     armature : float, default=0.01
         Rotor inertia, kg m^2, given to every joint the model leaves without one (arm and
         controller alike; the PUMA 560 has its own on every joint).
+    torque_limits : "auto", array_like of shape (n_joints,) or None, default="auto"
+        Motor torque limits, N m: the controller's torque is clipped there at every tick and
+        the clipped ticks are counted (``saturated_steps``). ``"auto"``: the PUMA 560's
+        published maxima (:data:`vqtam.robot.mujoco.model.PUMA_TORQUE_LIMITS`, Armstrong,
+        Khatib and Burdick 1986); the toolbox's other models carry none, and none are
+        invented: they run unlimited (``torque_limits`` None, recorded in the log's meta)
+        unless given here.
 
     Attributes
     ----------
@@ -116,6 +123,8 @@ class DynamicArm(PhysicsPlant):
         sim_time / wall_time (> 1: faster than real time).
     trace : list of ndarray, shape (n_steps, n_joints)
         With ``record=True``, the joint angles at every control step of each command.
+    saturated_steps, n_steps : int
+        Control ticks with a motor clipped at its torque limit, and all control ticks.
     """
 
     def __init__(
@@ -136,6 +145,7 @@ class DynamicArm(PhysicsPlant):
         payload_position=(0.0, 0.0, 0.0),
         record: bool = False,
         armature: float = 0.01,
+        torque_limits: Any = "auto",
     ) -> None:
         self.payload_kg = check_real(payload_kg, "payload_kg", low=0.0)
         self.mass_error_pct = check_real(
@@ -194,6 +204,11 @@ class DynamicArm(PhysicsPlant):
         self.sim_time = 0.0
         self.wall_time = 0.0
         self.trace: list[np.ndarray] = []
+        self.torque_limits = _torque_limits(torque_limits, self.robot_name, self._n)
+        self.saturated_steps = 0
+        self.n_steps = 0
+        self._speed_cap: np.ndarray | None = None
+        self._peaks = (np.zeros(self._n), np.zeros(self._n))
 
     def __repr__(self) -> str:
         return (
@@ -205,12 +220,18 @@ class DynamicArm(PhysicsPlant):
 
     # ------------------------------------------------------------------ Plant
     def command(self, setpoint) -> None:
-        """Track a quintic from the last setpoint to ``setpoint`` for ``settle_time`` seconds."""
+        """Track a quintic from the last setpoint to ``setpoint`` for ``settle_time`` seconds
+        (longer when :meth:`limit_speed` asks for it)."""
         sp = self.validate_setpoint(setpoint)
         n = max(1, round(self.settle_time / self.dt))
         n_move = max(1, round(self.move_fraction * n))
+        if self._speed_cap is not None:  # a longer move, the same hold after it
+            longer = stretched_ticks(self, self._ref, sp, n_move, self._speed_cap)
+            n, n_move = n + longer - n_move, longer
+        ref = self._reference(self._ref, sp, n, n_move)
+        self._peaks = (np.zeros(self._n), np.zeros(self._n))
         t0 = time.perf_counter()
-        self._simulate(self._reference(self._ref, sp, n, n_move))
+        self._simulate(ref)
         self.wall_time += time.perf_counter() - t0
         self._ref = sp
 
@@ -238,14 +259,35 @@ class DynamicArm(PhysicsPlant):
             The simulation diverged.
         """
         q2, qd2, qdd2 = check_reference(self, q_ref, qd_ref, qdd_ref)
+        self._peaks = (np.zeros(self._n), np.zeros(self._n))
         t0 = time.perf_counter()
         self._simulate((q2, qd2, qdd2))
         self.wall_time += time.perf_counter() - t0
         self._ref = q2[-1].copy()
 
     def read(self, timeout: float | None = None) -> Measurement:
-        """Joint angles and velocities at the end of the last command, sim-time stamped."""
-        return Measurement(self._q.copy(), self.sim_time, self._qd.copy())
+        """Joint angles and velocities at the end of the last command, sim-time stamped, with
+        the peak speed and following error of its ticks."""
+        qd_peak, err_peak = self._peaks
+        return Measurement(
+            self._q.copy(), self.sim_time, self._qd.copy(), qd_peak.copy(), err_peak.copy()
+        )
+
+    def planned_peak_speed(self, q_from, q_to) -> np.ndarray:
+        """Peak joint speeds, rad/s (n_joints,), of the quintic ``command(q_to)`` would track
+        from ``q_from``: 15/8 |dq| / T (T the move's duration)."""
+        n = max(1, round(self.settle_time / self.dt))
+        n_move = max(1, round(self.move_fraction * n))
+        if self._speed_cap is not None:
+            n_move = stretched_ticks(self, np.asarray(q_from), np.asarray(q_to), n_move,
+                                     self._speed_cap)  # fmt: skip
+        dq = np.abs(np.asarray(q_to, dtype=float) - np.asarray(q_from, dtype=float))
+        return dq / self.dt if n_move <= 1 else 1.875 * dq / (n_move * self.dt)
+
+    def limit_speed(self, qd_max) -> None:
+        """Stretch every later ``command`` in time to stay within ``qd_max`` (rad/s per joint,
+        None: no limit) and the torque limits (:func:`stretched_ticks`)."""
+        self._speed_cap = None if qd_max is None else np.asarray(qd_max, dtype=float).copy()
 
     def reset(self, q) -> None:
         """Place the arm at rest at ``q`` (n_joints,), radians (the reference follows)."""
@@ -296,6 +338,9 @@ class DynamicArm(PhysicsPlant):
         ct = self.controller == "computed_torque"
         rec = np.empty((len(qr), self._n)) if self.record else None
         solve = np.linalg.solve
+        lim = self.torque_limits
+        qd_peak, err_peak = self._peaks
+        sat = 0
         with np.errstate(over="ignore", invalid="ignore"):
             for k in range(len(qr)):
                 e = qr[k] - q
@@ -304,11 +349,18 @@ class DynamicArm(PhysicsPlant):
                     tau = nominal.tau(q, qd, qddr[k] + kd * ed + kp * e)
                 else:
                     tau = kp * e + kd * ed + nominal.tau(q, zeros6, zeros6)
+                if lim is not None and np.any(np.abs(tau) > lim):
+                    sat += 1
+                    tau = np.clip(tau, -lim, lim)
                 qdd = solve(arm.inertia(q), tau - arm.tau(q, qd, zeros6))
                 qd += dt * qdd
                 q += dt * qd
+                np.maximum(qd_peak, np.abs(qd), out=qd_peak)
+                np.maximum(err_peak, np.abs(qr[k] - q), out=err_peak)
                 if rec is not None:
                     rec[k] = q
+        self.saturated_steps += sat
+        self.n_steps += len(qr)
         if not (np.all(np.isfinite(q)) and np.abs(qd).max() < _MAX_SPEED):
             raise FloatingPointError(
                 f"the dynamic simulation diverged (joint speed above {_MAX_SPEED:g} rad/s or "
@@ -318,6 +370,53 @@ class DynamicArm(PhysicsPlant):
         self.sim_time += len(qr) * dt
         if rec is not None:
             self.trace.append(rec)
+
+
+def _torque_limits(spec: Any, name: str, n: int) -> np.ndarray | None:
+    """The torque limits in force (N m, (n,)) or None (see :class:`DynamicArm`)."""
+    if spec is None:
+        return None
+    if isinstance(spec, str):
+        if spec != "auto":
+            raise ValueError(
+                f"torque_limits must be 'auto', {n} torques (N m) or None, got {spec!r}"
+            )
+        if name != "Puma560":
+            return None
+        from .mujoco.model import PUMA_TORQUE_LIMITS
+
+        return np.array(PUMA_TORQUE_LIMITS, dtype=float)
+    lim = np.broadcast_to(np.asarray(spec, dtype=float), (n,)).copy()
+    if not np.all(np.isfinite(lim)) or np.any(lim <= 0):
+        raise ValueError(f"torque_limits must be {n} positive torques (N m), got {spec!r}")
+    return lim
+
+
+def stretched_ticks(plant: DynamicArm, q_from, q_to, n_move: int, qd_max) -> int:
+    r"""Ticks of a quintic from q_from to q_to that keep it within the limits.
+
+    The move's duration T grows until its peak speed :math:`15/8 |\Delta q_j| / T` is at most
+    90 % of ``qd_max`` on every joint (the servo's overshoot stays below the limit) and the
+    nominal model's inverse dynamics at 16 points along it stay within 90 % of the torque
+    limits (T grows by 25 % at a time, at most 12 times; gravity alone above a limit cannot be
+    helped by time and is left to the saturation count).
+    """
+    dq = np.abs(np.asarray(q_to, dtype=float) - np.asarray(q_from, dtype=float))
+    T = max(n_move * plant.dt, 1.875 * float(np.max(dq / (0.9 * np.asarray(qd_max)))))
+    lim = plant.torque_limits
+    if lim is not None and np.any(dq > 0):
+        s = np.linspace(0.0, 1.0, 16)
+        for _ in range(12):
+            u = s[:, None]
+            d = (np.asarray(q_to) - np.asarray(q_from))[None, :]
+            q = np.asarray(q_from) + d * (10 * u**3 - 15 * u**4 + 6 * u**5)
+            qd = d * (30 * u**2 - 60 * u**3 + 30 * u**4) / T
+            qdd = d * (60 * u - 180 * u**2 + 120 * u**3) / T**2
+            tau = np.array([plant._nominal_id.tau(q[i], qd[i], qdd[i]) for i in range(len(s))])
+            if np.all(np.abs(tau) <= 0.9 * lim):
+                break
+            T *= 1.25
+    return max(n_move, int(np.ceil(T / plant.dt - 1e-9)))
 
 
 class DynamicPuma(DynamicArm):

@@ -70,6 +70,7 @@ class KinematicArm(ArmPlant):
         self._q = self.validate_setpoint(nominal_pose(self._robot) if q0 is None else q0, "q0")
         self._t = 0.0
         self.n_commands = 0
+        self._speed_cap: np.ndarray | None = None
 
     def __repr__(self) -> str:
         return (
@@ -84,14 +85,35 @@ class KinematicArm(ArmPlant):
         return self.tracking_std == 0.0
 
     def command(self, setpoint) -> None:
-        """Go to ``setpoint`` (n_joints,), radians; measured: setpoint + N(0, std^2)."""
+        """Go to ``setpoint`` (n_joints,), radians; measured: setpoint + N(0, std^2).
+
+        The command takes ``period`` seconds, or longer under :meth:`limit_speed` (the
+        implied motion, a straight joint-space line at constant speed, within the cap).
+        """
         sp = self.validate_setpoint(setpoint)
+        duration = self._duration(self._q, sp)
         if self.tracking_std:
             self._q = sp + self._rng.normal(0.0, self.tracking_std, self._n)
         else:
             self._q = sp
-        self._t += self.period
+        self._t += duration
         self.n_commands += 1
+
+    def _duration(self, q_from, q_to) -> float:
+        if self._speed_cap is None:
+            return self.period
+        dq = np.abs(np.asarray(q_to, dtype=float) - np.asarray(q_from, dtype=float))
+        return max(self.period, float(np.max(dq / (0.9 * self._speed_cap))))
+
+    def planned_peak_speed(self, q_from, q_to) -> np.ndarray:
+        """Joint speeds, rad/s (n_joints,), of the implied motion q_from -> q_to of a command."""
+        dq = np.abs(np.asarray(q_to, dtype=float) - np.asarray(q_from, dtype=float))
+        return dq / self._duration(q_from, q_to)
+
+    def limit_speed(self, qd_max) -> None:
+        """Make every later command last long enough that its implied motion stays within
+        90 % of ``qd_max`` (rad/s per joint; None: ``period`` per command)."""
+        self._speed_cap = None if qd_max is None else np.asarray(qd_max, dtype=float).copy()
 
     def track(self, q_ref, qd_ref=None, qdd_ref=None) -> None:
         """Follow a control-rate reference, one sample per tick of ``dt`` seconds.

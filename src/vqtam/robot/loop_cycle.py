@@ -83,6 +83,20 @@ def _watchdog_messages(reader: Watchdog, sup: Supervisor) -> tuple[str, str]:
     return late, stuck
 
 
+def _tick_watch(sup: Supervisor, plant: Plant) -> dict:
+    """What the plant saw at every control tick, for ``log.meta``: the largest following
+    error (rad) and joint speeds (rad/s), and the ticks at a torque limit (None: the plant
+    does not count them)."""
+    peak = getattr(sup, "peak_speed_seen_", None)
+    sat, n = getattr(plant, "saturated_steps", None), getattr(plant, "n_steps", None)
+    return {
+        "max_following_error_seen": float(getattr(sup, "max_following_error_seen_", 0.0)),
+        "peak_joint_speed_seen": None if peak is None else np.asarray(peak).tolist(),
+        "torque_saturated_steps": None if sat is None else int(sat),
+        "physics_steps": None if n is None else int(n),
+    }
+
+
 def run_loop(
     *,
     model: Any,
@@ -227,6 +241,7 @@ def run_loop(
 
     worst = getattr(sup, "max_tracking_error_seen_", 0.0)
     info["max_tracking_error_seen"] = worst
+    info.update(_tick_watch(sup, plant))
     if stop is None:
         # a run that completed is never silent about how far the arm was from its setpoints
         stop = Stop(

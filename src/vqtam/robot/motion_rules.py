@@ -6,10 +6,12 @@ one. They keep state across readings, so they are methods of the supervisor (a m
 :class:`~vqtam.robot.Supervisor`); the thresholds are described in its module docstring.
 
 ``speed``
-    measured joint speeds (``qd``, or the change over the time between timestamps) above
-    ``max_joint_speed_``;
+    measured joint speeds (``qd`` and the peak of every control tick since the command,
+    ``qd_peak``, or the change over the time between timestamps: the kinematic plant's
+    implied motion) above ``max_joint_speed_``;
 ``tracking``
-    |measured - setpoint| above ``max_tracking_error``;
+    |measured - setpoint| above ``max_tracking_error``, and the largest following error of
+    every control tick (``error_peak``) when the plant reports it;
 ``frozen_measurement``
     a joint that did not change in ``frozen_readings`` readings while commanded to move more
     than ``frozen_motion``;
@@ -41,6 +43,12 @@ class MotionRules:
         err = np.abs(q - self._last_setpoint)
         worst = int(np.argmax(err))
         self.max_tracking_error_seen_ = max(self.max_tracking_error_seen_, float(err[worst]))
+        ticks = getattr(m, "error_peak", None)
+        if ticks is not None:
+            ticks = np.abs(np.asarray(ticks, dtype=float))
+            self.max_following_error_seen_ = max(self.max_following_error_seen_, ticks.max())
+            err = np.maximum(err, ticks)
+            worst = int(np.argmax(err))
         if self.max_tracking_error is not None and err[worst] > self.max_tracking_error:
             return Stop(
                 "tracking",
@@ -54,12 +62,17 @@ class MotionRules:
         return self._frozen(q)
 
     def _speed(self, q: np.ndarray, m: Any, ts: float) -> Stop | None:
+        peak = getattr(m, "qd_peak", None)
+        if peak is not None:
+            peak = np.abs(np.asarray(peak, dtype=float))
+            self.peak_speed_seen_ = np.maximum(self.peak_speed_seen_, peak)
         if self.max_joint_speed_ is None:
             return None
-        if m.qd is not None:
-            return speed_stop(
-                np.abs(np.asarray(m.qd, dtype=float)), self.max_joint_speed_, "measured"
-            )
+        if m.qd is not None or peak is not None:
+            speed = np.zeros(self.n_joints_) if peak is None else peak
+            if m.qd is not None:
+                speed = np.maximum(speed, np.abs(np.asarray(m.qd, dtype=float)))
+            return speed_stop(speed, self.max_joint_speed_, "measured")
         if self._last_q is not None and ts > self._last_timestamp:
             speed = np.abs(q - self._last_q) / (ts - self._last_timestamp)
             return speed_stop(speed, self.max_joint_speed_, "measured")

@@ -22,6 +22,11 @@ Subclass :class:`Plant` and implement
 - optionally ``hold(setpoint)`` (default: command it again; a driver may engage brakes) and
   ``close()``.
 
+Optional, for the speed rules (the simulated plants have them): ``planned_peak_speed(q_from,
+q_to)`` (rad/s per joint of the motion ``command`` would make), ``limit_speed(qd_max)`` (stretch
+every later motion in time so that it stays within ``qd_max`` rad/s and the plant's torque
+limits), and readings with ``qd_peak`` / ``error_peak`` (:class:`Measurement`).
+
 Every measurement must carry a timestamp that increases from one fresh measurement to the
 next: the supervisor treats a repeated timestamp as interrupted feedback. Angles are radians
 in the robot's own joint order.
@@ -63,11 +68,19 @@ class Measurement:
         fresh measurement to the next.
     qd : ndarray, shape (n_joints,), optional
         Measured joint velocities, rad/s, when the plant has them.
+    qd_peak : ndarray, shape (n_joints,), optional
+        The largest |joint speed| of every control tick since the previous command began,
+        rad/s (the simulated plants; the supervisor's speed rule judges it, so a motion
+        faster than the limits between two readings is never unreported).
+    error_peak : ndarray, shape (n_joints,), optional
+        The largest following error |reference - joint| of those ticks, radians.
     """
 
     q: np.ndarray
     timestamp: float
     qd: np.ndarray | None = field(default=None)
+    qd_peak: np.ndarray | None = field(default=None)
+    error_peak: np.ndarray | None = field(default=None)
 
 
 class Plant(abc.ABC):

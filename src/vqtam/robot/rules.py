@@ -71,9 +71,9 @@ def parse_reading(m: Any, n_joints: int) -> tuple[np.ndarray | None, str | None]
     """
     if not isinstance(m, Measurement) and not (hasattr(m, "q") and hasattr(m, "timestamp")):
         return None, (f"the plant returned {describe(m)} instead of a Measurement(q, timestamp)")
-    for name in ("q", "qd"):
+    for name in ("q", "qd", "qd_peak", "error_peak"):
         raw = getattr(m, name, None)
-        if raw is None and name == "qd":
+        if raw is None and name != "q":
             continue
         what = f"measurement {name}"
         if isinstance(raw, (str, bytes, dict)) or raw is None:
@@ -122,11 +122,19 @@ def resolve_speed(spec: Any, plant: Any, n_joints: int) -> np.ndarray | None:
 
 
 def speed_stop(speed: np.ndarray, limit: np.ndarray, what: str) -> Stop | None:
-    """The speed rule: ``speed`` (n_joints,) rad/s of a ``what`` ("setpoint", "measured")."""
+    """The speed rule: ``speed`` (n_joints,) rad/s of a ``what`` ("setpoint", "measured",
+    "plan": the peak of the motion a plant plans to a setpoint)."""
     over = np.flatnonzero(speed > limit)
     if not over.size:
         return None
     j = over[0]
+    if what == "plan":
+        return Stop(
+            "speed",
+            f"the motion to the setpoint would move joint {j + 1} at up to {_deg(speed[j])}/s, "
+            f"above its speed limit {_deg(limit[j])}/s (a setpoint stream faster than the arm "
+            "can follow; speed_policy='scale' / --speed-policy scale stretches it in time)",
+        )
     why = (
         "a setpoint stream faster than the arm can follow"
         if what == "setpoint"

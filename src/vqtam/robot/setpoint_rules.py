@@ -12,7 +12,14 @@ import numpy as np
 
 from .rules import Stop, _deg, speed_stop
 
-__all__ = ["SetpointRules"]
+__all__ = ["SPEED_POLICIES", "SetpointRules"]
+
+#: What the supervisor does with a setpoint whose motion would be faster than the speed limits
+#: (``speed_policy``): name -> what happens.
+SPEED_POLICIES = {
+    "stop": "refuse it (stop 'speed') before it is sent",
+    "scale": "let the plant stretch the motion in time to the speed and torque limits",
+}
 
 
 def _other(obstacle) -> str:
@@ -41,6 +48,19 @@ class SetpointRules:
             f"{what} joint {j + 1} = {_deg(q[j])} is within {_deg(self.limit_margin)} of (or "
             f"beyond) its {side} limit {_deg(lim)}",
         )
+
+    def _setup_speed(self, plant) -> None:
+        """The planned-motion speed rule of a run: with ``"scale"`` the plant stretches its
+        motions (``plant.limit_speed``), with ``"stop"`` its plan is judged before sending."""
+        cap = self.max_joint_speed_
+        limit = getattr(plant, "limit_speed", None)
+        self.speed_policy_ = self.speed_policy if cap is not None else None
+        if callable(limit):
+            limit(cap if self.speed_policy == "scale" else None)
+        elif self.speed_policy == "scale":
+            self.speed_policy_ = "stop"  # a plant that cannot stretch its motions
+        plan = getattr(plant, "planned_peak_speed", None)
+        self._plan = plan if callable(plan) and cap is not None else None
 
     def collision(
         self, q: np.ndarray, what: str = "configuration", q_from: np.ndarray | None = None
@@ -113,6 +133,10 @@ class SetpointRules:
             stop = speed_stop(
                 np.abs(sp - self._last_setpoint) / self.period_, self.max_joint_speed_, "setpoint"
             )
+            if stop is not None:
+                return stop
+        elif getattr(self, "_plan", None) is not None:  # the motion the plant will make
+            stop = speed_stop(self._plan(self._last_setpoint, sp), self.max_joint_speed_, "plan")
             if stop is not None:
                 return stop
         stop = self.collision(sp, "setpoint", self._last_setpoint)

@@ -91,7 +91,7 @@ from .collision import ArmSkeleton
 from .motion_rules import MotionRules
 from .obstacles import Obstacle, parse_obstacle
 from .rules import STOP_REASONS, Stop, parse_reading, resolve_speed
-from .setpoint_rules import SetpointRules
+from .setpoint_rules import SPEED_POLICIES, SetpointRules
 from .thresholds import check_positive, resolve_echo, resolve_novelty, resolve_step
 
 __all__ = ["PUMA560_JOINT_SPEED", "STOP_REASONS", "Stop", "Supervisor"]
@@ -158,6 +158,12 @@ class Supervisor(SetpointRules, MotionRules):
     self_collision : bool, default=True
         Stop when two non-adjacent links' capsules touch (``geometry="mesh"``; needs the
         plant's ``robot``).
+    speed_policy : {"stop", "scale"}, default="stop"
+        A setpoint whose planned motion (``plant.planned_peak_speed``) would exceed
+        ``max_joint_speed``: refused before it is sent (``"stop"``, the default: nothing the
+        user asked for is changed), or the plant stretches its motions in time to the speed
+        and torque limits (``"scale"``, ``plant.limit_speed``; a plant that cannot falls
+        back to ``"stop"``). The measured peak of every control tick is judged either way.
 
     Attributes
     ----------
@@ -194,6 +200,7 @@ class Supervisor(SetpointRules, MotionRules):
         command_timeout: float | None = 10.0,
         geometry: str = "mesh",
         self_collision: bool = True,
+        speed_policy: str = "stop",
     ) -> None:
         self.timeout = (
             None if timeout is None else check_real(timeout, "timeout", low=0.0, low_open=True)
@@ -262,6 +269,7 @@ class Supervisor(SetpointRules, MotionRules):
             else check_real(command_timeout, "command_timeout", low=0.0, low_open=True)
         )
         self.geometry = check_choice(geometry, "geometry", GEOMETRIES)
+        self.speed_policy = check_choice(speed_policy, "speed_policy", SPEED_POLICIES)
         self.self_collision = bool(self_collision)
 
     _check_positive = staticmethod(check_positive)
@@ -354,6 +362,9 @@ class Supervisor(SetpointRules, MotionRules):
         self._frozen_ref = None  # per joint: the setpoint sent with its last measured change
         self._echo_count = 0
         self.max_tracking_error_seen_ = 0.0
+        self.max_following_error_seen_ = 0.0
+        self.peak_speed_seen_ = np.zeros(self.n_joints_)
+        self._setup_speed(plant)
         self._model, self._n_checked = model, 0  # for the sizing hint of an early novelty stop
 
     def _collision_model(self, wants_self: bool) -> Any:
@@ -389,6 +400,7 @@ class Supervisor(SetpointRules, MotionRules):
             "max_tracking_error": self.max_tracking_error,
             "echo_readings": self.echo_readings_,
             "command_timeout": self.command_timeout,
+            "speed_policy": getattr(self, "speed_policy_", None),
         }
 
     def check_measurement(self, measurement: Any, elapsed: float = 0.0) -> Stop | None:

@@ -137,6 +137,8 @@ class MujocoPlant(Servo, CollisionWatch, PhysicsPlant):
         self.wall_time = 0.0
         self.saturated_steps = 0
         self.n_steps = 0
+        self._speed_cap: np.ndarray | None = None
+        self._new_peaks()
         self.min_distance = np.inf
         self.trace: list[np.ndarray] = []
 
@@ -154,6 +156,35 @@ class MujocoPlant(Servo, CollisionWatch, PhysicsPlant):
         self._enc = self._encode(q)
         self._vel = np.zeros(self._n)
 
+    def _new_peaks(self) -> None:
+        """Start the peak speed and following error of a new command (rad/s, rad)."""
+        self._peak_qd = np.zeros(self._n)
+        self._peak_err = np.zeros(self._n)
+
+    def _move_ticks(self, q_from: np.ndarray, q_to: np.ndarray) -> tuple[int, int]:
+        """(all ticks, moving ticks) of a command: ``settle_time`` and ``move_fraction``,
+        the move stretched to 90 % of the speed cap of :meth:`limit_speed`."""
+        n = max(1, round(self.settle_time / self.dt))
+        n_move = max(1, round(self.move_fraction * n))
+        if self._speed_cap is not None:
+            dq = np.abs(np.asarray(q_to, dtype=float) - np.asarray(q_from, dtype=float))
+            need = 1.875 * float(np.max(dq / (0.9 * self._speed_cap))) / self.dt
+            longer = max(n_move, int(np.ceil(need - 1e-9)))
+            n, n_move = n + longer - n_move, longer
+        return n, n_move
+
+    def planned_peak_speed(self, q_from, q_to) -> np.ndarray:
+        """Peak joint speeds, rad/s (n_joints,), of the quintic ``command(q_to)`` would make
+        from ``q_from`` (15/8 |dq| / T)."""
+        _, n_move = self._move_ticks(q_from, q_to)
+        dq = np.abs(np.asarray(q_to, dtype=float) - np.asarray(q_from, dtype=float))
+        return dq / self.dt if n_move <= 1 else 1.875 * dq / (n_move * self.dt)
+
+    def limit_speed(self, qd_max) -> None:
+        """Stretch every later ``command`` in time to peak at 90 % of ``qd_max`` (rad/s per
+        joint; None: no cap). The torque limits are the actuators' (saturation counted)."""
+        self._speed_cap = None if qd_max is None else np.asarray(qd_max, dtype=float).copy()
+
     def command(self, setpoint) -> None:
         """Move to ``setpoint`` along a quintic and settle (``settle_time`` seconds).
 
@@ -166,8 +197,8 @@ class MujocoPlant(Servo, CollisionWatch, PhysicsPlant):
         sp = self.validate_setpoint(setpoint)
         if self.stopped is not None:
             raise ProtectiveStop(self.stopped, "the arm is in a protective stop")
-        n = max(1, round(self.settle_time / self.dt))
-        n_move = max(1, round(self.move_fraction * n))
+        n, n_move = self._move_ticks(self._ref, sp)
+        self._new_peaks()
         q, qd, qdd = _quintic(self._ref, sp, n_move, self.dt)
         if n > n_move:
             q = np.vstack([q, np.repeat(sp[None, :], n - n_move, axis=0)])
@@ -180,7 +211,7 @@ class MujocoPlant(Servo, CollisionWatch, PhysicsPlant):
         finally:
             self.wall_time += time.perf_counter() - t0
         self._ref = sp
-        self._check_following(sp, n, sat0, f"{self.settle_time:g} s")
+        self._check_following(sp, n, sat0, f"{n * self.dt:g} s")
 
     def track(self, q_ref, qd_ref=None, qdd_ref=None) -> None:
         """Track a reference given at the control rate: one sample per physics step (``dt``).
@@ -208,6 +239,7 @@ class MujocoPlant(Servo, CollisionWatch, PhysicsPlant):
         if self.stopped is not None:
             raise ProtectiveStop(self.stopped, "the arm is in a protective stop")
         sat0 = self.saturated_steps
+        self._new_peaks()
         t0 = time.perf_counter()
         try:
             if len(q) == 1:  # the dense loop's case: one tick, without _run's buffers
@@ -237,7 +269,13 @@ class MujocoPlant(Servo, CollisionWatch, PhysicsPlant):
 
     def read(self, timeout: float | None = None) -> Measurement:
         """The encoders' reading (quantised, noisy) and the filtered velocity, sim-time stamped."""
-        return Measurement(self._enc.copy(), self.sim_time, self._vel.copy())
+        return Measurement(
+            self._enc.copy(),
+            self.sim_time,
+            self._vel.copy(),
+            self._peak_qd.copy(),
+            self._peak_err.copy(),
+        )
 
     def hold(self, setpoint) -> None:
         """After a stop: keep the arm where it is (brakes), or move to ``setpoint`` if free."""

@@ -70,6 +70,8 @@ class Servo:
             )
         rec = np.empty((n, self._n)) if self.record else None
         taus = np.empty((n, self._n))
+        speeds = np.zeros((n, self._n))
+        errors = np.zeros((n, self._n))
         enc, vel = self._enc, self._vel
         qacc, qpos0, qvel0, qfrc = d0.qacc, d0.qpos, d0.qvel, d0.qfrc_inverse
         watch = bool(self._obstacle_geoms)
@@ -93,9 +95,14 @@ class Servo:
             taus[k] = qfrc
             d.ctrl[:] = qfrc  # MuJoCo clamps it to the actuator's ctrlrange (torque limit)
             mj.mj_step2(m, d)
+            speeds[k] = d.qvel
+            errors[k] = qr[k] - d.qpos
             if rec is not None:
                 rec[k] = d.qpos
         self._enc, self._vel = enc, vel
+        if done and check:  # the peaks of the motion (braking is not the motion's)
+            np.maximum(self._peak_qd, np.abs(speeds[:done]).max(axis=0), out=self._peak_qd)
+            np.maximum(self._peak_err, np.abs(errors[:done]).max(axis=0), out=self._peak_err)
         self.saturated_steps += int(np.any(np.abs(taus[:done]) > self._tau, axis=1).sum())
         self.sim_time += done * self.dt
         self.n_steps += done
@@ -136,6 +143,8 @@ class Servo:
             self.saturated_steps += 1
         d.ctrl[:] = tau  # MuJoCo clamps it to the actuator's ctrlrange (torque limit)
         mj.mj_step2(m, d)
+        np.maximum(self._peak_qd, np.abs(d.qvel), out=self._peak_qd)
+        np.maximum(self._peak_err, np.abs(qr - d.qpos), out=self._peak_err)
         if self.record:
             self.trace.append(d.qpos[None, :].copy())
         self._enc, self._vel = new, vel
