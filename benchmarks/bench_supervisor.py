@@ -5,12 +5,14 @@ after it is read); with obstacles both run the collision rule. Rows, every peer 
 
 - the point check of issue 9's report (the arm's skeleton from the toolbox's ``fkine_all`` at
   the configuration only, what the supervisor did before the swept check): the peer;
-- the compiled point check (``Supervisor(swept=False)``: same answers, the DH skeleton in one
-  numba call);
-- the swept check (the default) at 1 kHz: consecutive configurations of the dense vertical
-  eight (at most 0.9 deg per tick), so one or two configurations per sweep;
-- the swept check of the paper's sparse loop: one state of the 9-state eight to the next
-  (tens of degrees, tens of configurations per sweep).
+- the skeleton's compiled point check and swept check (``geometry="skeleton"``, the model
+  before issue 16: the DH polyline with a 50 mm radius);
+- the mesh-based swept check (the default since issue 16: the capsules that contain the
+  PUMA's link meshes, pedestal and gripper, :mod:`vqtam.robot.arm_collision`), with and
+  without self-collision, at 1 kHz: consecutive configurations of the dense vertical eight
+  (at most 0.9 deg per tick), so one or two configurations per sweep;
+- the mesh-based swept check of the paper's sparse loop: one state of the 9-state eight to
+  the next (tens of degrees, tens of configurations per sweep).
 
 Each row is the whole supervisor (every rule) per control step: ``check_setpoint`` +
 ``check_measurement``, median over the path, microseconds; target <= 50 us at 1 kHz with 3
@@ -21,6 +23,7 @@ fails on time.
 from __future__ import annotations
 
 import argparse
+import os
 import platform
 import time
 
@@ -44,14 +47,20 @@ def _toolbox_point_check(sup: Supervisor, q: np.ndarray) -> bool:
 
 
 def per_step_us(path: np.ndarray, mode: str, repeats: int) -> float:
-    """Median microseconds per control step (setpoint + measurement checks) along ``path``."""
+    """Median microseconds per control step (setpoint + measurement checks) along ``path``.
+
+    ``mode``: "toolbox", "skeleton points", "skeleton swept", "mesh swept", "mesh swept, no
+    self-collision".
+    """
     plant = KinematicPuma(0.0)
     sup = Supervisor(
         obstacles=OBSTACLES,
-        swept=mode == "swept",
+        swept="swept" in mode,
         max_joint_step=None,
         novelty_threshold=None,
         timeout=None,
+        geometry="mesh" if mode.startswith("mesh") else "skeleton",
+        self_collision="no self" not in mode,
     )
     times = []
     for _ in range(repeats):
@@ -78,19 +87,29 @@ def main() -> None:
     dense = dense_eight(eight, 1e-3, 0.05, "jtraj")[:: 2 if args.quick else 1]
     sparse = np.vstack([eight.cycle, eight.cycle[:1]])
     reps = 1 if args.quick else 3
-    per_step_us(dense[:20], "swept", 1)  # compile the kernel outside the timing
+    for mode in ("skeleton swept", "mesh swept"):  # compile the kernels outside the timing
+        per_step_us(dense[:20], mode, 1)
     rows = [
-        ("point check, toolbox fkine_all (before)", per_step_us(dense, "toolbox", reps), "1 kHz"),
-        ("point check, compiled (swept=False)", per_step_us(dense, "points", reps), "1 kHz"),
-        ("swept check (default)", per_step_us(dense, "swept", reps), "1 kHz"),
-        ("swept check (default)", per_step_us(sparse, "swept", 20 * reps), "9-state eight"),
+        ("point check, toolbox fkine_all (issue 9)", "toolbox", dense, reps, "1 kHz"),
+        ("skeleton point check (swept=False)", "skeleton points", dense, reps, "1 kHz"),
+        ("skeleton swept check (before issue 16)", "skeleton swept", dense, reps, "1 kHz"),
+        ("mesh swept, no self-collision", "mesh swept, no self", dense, reps, "1 kHz"),
+        ("mesh swept + self-collision (default)", "mesh swept", dense, reps, "1 kHz"),
+        ("mesh swept + self-collision (default)", "mesh swept", sparse, 20 * reps, "9-state"),
     ]
-    peer = rows[0][1]
-    print(f"supervisor per control step, 3 obstacles ({platform.processor() or 'cpu'})")
-    print(f"{'check':42s} {'path':14s} {'us/step':>9s} {'vs before':>10s}")
-    for label, us, path in rows:
-        print(f"{label:42s} {path:14s} {us:9.1f} {us / peer:9.2f}x")
-    print("target: <= 50 us per control step at 1 kHz (the swept row at 1 kHz)")
+    t0, c0 = time.perf_counter(), time.process_time()
+    timed = [(label, per_step_us(p, mode, r), where) for label, mode, p, r, where in rows]
+    busy = (time.process_time() - c0) / max(time.perf_counter() - t0, 1e-9)
+    peer = timed[0][1]
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(
+        f"supervisor per control step, 3 obstacles ({platform.processor() or 'cpu'}; load "
+        f"{load:.1f}, CPU/wall {busy:.2f})"
+    )
+    print(f"{'check':42s} {'path':9s} {'us/step':>9s} {'vs issue 9':>11s}")
+    for label, us, path in timed:
+        print(f"{label:42s} {path:9s} {us:9.1f} {us / peer:10.2f}x")
+    print("target: <= 50 us per control step at 1 kHz (the default mesh row at 1 kHz)")
 
 
 if __name__ == "__main__":

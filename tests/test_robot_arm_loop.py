@@ -133,10 +133,15 @@ def test_a_floor_under_the_pandas_hand_stops_the_run_with_collision():
     model = vqtam.TrajectoryModel(memory=2, random_state=0).fit(taught, cyclic=True)
     low = eight.points[:, 2].min()  # the hand's lowest point on the eight
     for gap, reason in ((0.06, "completed"), (0.03, "collision")):  # clearance 0.05 m
-        sup = Supervisor(obstacles=[f"floor:z={low - gap:.4f}"])
+        # the skeleton (from the shoulder): the Panda's meshes reach down to its base, so
+        # the mesh model finds this floor inside link 1 at the start (below)
+        sup = Supervisor(obstacles=[f"floor:z={low - gap:.4f}"], geometry="skeleton")
         log = reproduce(model, KinematicArm("Panda", 0.0), taught[:2], 8, sup)
         assert log.stop_reason == reason, log.stop_message
     assert "tool at" in log.stop_message
+    sup = Supervisor(obstacles=[f"floor:z={low - 0.06:.4f}"])
+    log = reproduce(model, KinematicArm("Panda", 0.0), taught[:2], 8, sup)
+    assert log.stop_reason == "collision" and "link 1 at" in log.stop_message
 
 
 def test_a_working_pose_places_the_eight_where_the_named_pose_cannot():

@@ -35,14 +35,21 @@ def test_kinematic_puma_gives_the_numbers_it_gave_before():
     assert np.array_equal(states[0], e.joints[0] + rng.normal(0, np.deg2rad(0.5), 6))
 
 
+def _unlimited(plant):
+    plant.torque_limits = None  # the numbers before the motors had torque limits (issue 16)
+    return plant
+
+
 def test_dynamic_puma_gives_the_numbers_it_gave_before():
     e = get_eight("vertical_gerono")
     kw = dict(payload_kg=2.0, mass_error_pct=10, friction=True, settle_time=0.05)
-    states = teach(DynamicPuma(**kw, q0=e.joints[0]), e.joints[:4])
+    states = teach(_unlimited(DynamicPuma(**kw, q0=e.joints[0])), e.joints[:4])
     assert np.allclose(states[-1], _DYNAMIC_LAST, rtol=0, atol=1e-14)
-    same = teach(DynamicArm("Puma560", **kw, q0=e.joints[0]), e.joints[:4])
+    same = teach(DynamicArm("Puma560", **kw, q0=e.joints[0], torque_limits=None), e.joints[:4])
     assert np.array_equal(states, same)
-    p = DynamicPuma(controller="pd_gravity", settle_time=0.03, q0=e.joints[0])
+    limited = teach(DynamicPuma(**kw, q0=e.joints[0]), e.joints[:4])
+    assert not np.allclose(limited[-1], _DYNAMIC_LAST, atol=1e-3)  # 50 ms moves saturate
+    p = _unlimited(DynamicPuma(controller="pd_gravity", settle_time=0.03, q0=e.joints[0]))
     p.track(np.linspace(e.joints[0], e.joints[1], 20))
     assert np.allclose(p.read().q, _PD_TRACK, rtol=0, atol=1e-14)
 

@@ -54,7 +54,7 @@ from .arm_geometry import ArmGeometry, arm_geometry
 from .collision import _KINDS, _MAX_SWEEP, ArmSkeleton, Hit
 from .obstacles import Floor, Obstacle
 
-__all__ = ["ArmCollision", "segment_clear"]
+__all__ = ["ArmCollision", "collision_model", "segment_clear"]
 
 
 def _dh(robot: Any) -> tuple | None:
@@ -252,3 +252,29 @@ def segment_clear(
     obs = [parse_obstacle(o) for o in ([obstacles] if isinstance(obstacles, str) else obstacles)]
     model = ArmCollision(robot, obs, clearance, self_collision)
     return model.sweep(q_from, q_to, spacing or max(clearance, 1e-3))
+
+
+def collision_model(
+    robot: Any,
+    obstacles: Sequence[Obstacle],
+    clearance: float,
+    geometry: str = "mesh",
+    self_collision: bool = True,
+    samples_per_link: int = 4,
+) -> tuple[Any, str | None]:
+    """The supervisor's collision model of a run and its description for the log.
+
+    ``geometry="mesh"``: :class:`ArmCollision` (an arm with a prismatic joint falls back to
+    the skeleton); ``"skeleton"``: :class:`~vqtam.robot.collision.ArmSkeleton` (obstacles
+    only). Returns (model or None, description or None).
+    """
+    if geometry == "mesh":
+        try:
+            model = ArmCollision(robot, obstacles, clearance, self_collision)
+        except ValueError:  # a prismatic joint: the skeleton's check
+            model = None
+        if model is not None:
+            return model, f"mesh capsules ({model.geometry.source})"
+    if not obstacles:
+        return None, None
+    return ArmSkeleton(robot, samples_per_link, obstacles, clearance), "skeleton"

@@ -133,23 +133,23 @@ def capsule_distance(kind, par, a, b, r):  # pragma: no cover - compiled
 @njit(cache=True, nogil=True)
 def segment_distance(p1, q1, p2, q2):  # pragma: no cover - compiled
     """Distance between segments p1-q1 and p2-q2 (Ericson 2005, ClosestPtSegmentSegment)."""
-    d1 = q1 - p1
-    d2 = q2 - p2
-    r = p1 - p2
-    a = d1 @ d1
-    e = d2 @ d2
-    f = d2 @ r
+    d1x, d1y, d1z = q1[0] - p1[0], q1[1] - p1[1], q1[2] - p1[2]
+    d2x, d2y, d2z = q2[0] - p2[0], q2[1] - p2[1], q2[2] - p2[2]
+    rx, ry, rz = p1[0] - p2[0], p1[1] - p2[1], p1[2] - p2[2]
+    a = d1x * d1x + d1y * d1y + d1z * d1z
+    e = d2x * d2x + d2y * d2y + d2z * d2z
+    f = d2x * rx + d2y * ry + d2z * rz
     eps = 1e-12
     if a <= eps and e <= eps:
-        return math.sqrt(r @ r)
+        return math.sqrt(rx * rx + ry * ry + rz * rz)
     if a <= eps:
         s, t = 0.0, min(1.0, max(0.0, f / e))
     else:
-        c = d1 @ r
+        c = d1x * rx + d1y * ry + d1z * rz
         if e <= eps:
             t, s = 0.0, min(1.0, max(0.0, -c / a))
         else:
-            b = d1 @ d2
+            b = d1x * d2x + d1y * d2y + d1z * d2z
             den = a * e - b * b
             s = min(1.0, max(0.0, (b * f - c * e) / den)) if den > eps else 0.0
             t = (b * s + f) / e
@@ -157,8 +157,18 @@ def segment_distance(p1, q1, p2, q2):  # pragma: no cover - compiled
                 t, s = 0.0, min(1.0, max(0.0, -c / a))
             elif t > 1.0:
                 t, s = 1.0, min(1.0, max(0.0, (b - c) / a))
-    dx = p1 + s * d1 - (p2 + t * d2)
-    return math.sqrt(dx @ dx)
+    dx = rx + s * d1x - t * d2x
+    dy = ry + s * d1y - t * d2y
+    dz = rz + s * d1z - t * d2z
+    return math.sqrt(dx * dx + dy * dy + dz * dz)
+
+
+@njit(cache=True, nogil=True)
+def _half_length(a, b):  # pragma: no cover - compiled
+    """Half the segment's length and its midpoint's coordinates."""
+    mx, my, mz = 0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1]), 0.5 * (a[2] + b[2])
+    ux, uy, uz = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+    return 0.5 * math.sqrt(ux * ux + uy * uy + uz * uz), mx, my, mz
 
 
 @njit(cache=True, nogil=True)
@@ -176,11 +186,21 @@ def check_frames(
         for c in range(cap_frame.shape[0]):
             if not mask[o, c]:
                 continue
+            if kinds[o] == 2:  # a box: skip the search when a cheap lower bound is clear
+                h, mx, my, mz = _half_length(w0[c], w1[c])
+                if _box_sdf(mx, my, mz, pars[o]) - h - radius[c] >= clearance:
+                    continue
             dist = capsule_distance(kinds[o], pars[o], w0[c], w1[c], radius[c])
             if dist < clearance:
                 return 0, o, c, dist
     for k in range(pairs.shape[0]):
         i, j = pairs[k, 0], pairs[k, 1]
+        hi, ix, iy, iz = _half_length(w0[i], w1[i])
+        hj, jx, jy, jz = _half_length(w0[j], w1[j])
+        dx, dy, dz = ix - jx, iy - jy, iz - jz
+        reach = hi + hj + radius[i] + radius[j] + self_margin
+        if dx * dx + dy * dy + dz * dz >= reach * reach:  # bounding balls apart
+            continue
         dist = segment_distance(w0[i], w1[i], w0[j], w1[j]) - radius[i] - radius[j]
         if dist < self_margin:
             return 1, k, i, dist

@@ -53,6 +53,7 @@ from .rigid_body import (  # perturbed_*: re-exported, their home before the spl
     perturbed_arm,
     perturbed_puma560,
 )
+from .time_scaling import resolve_torque_limits, stretched_ticks
 
 __all__ = ["CONTROLLERS", "DynamicArm", "DynamicPuma", "perturbed_arm", "perturbed_puma560"]
 
@@ -204,7 +205,7 @@ class DynamicArm(PhysicsPlant):
         self.sim_time = 0.0
         self.wall_time = 0.0
         self.trace: list[np.ndarray] = []
-        self.torque_limits = _torque_limits(torque_limits, self.robot_name, self._n)
+        self.torque_limits = resolve_torque_limits(torque_limits, self.robot_name, self._n)
         self.saturated_steps = 0
         self.n_steps = 0
         self._speed_cap: np.ndarray | None = None
@@ -370,53 +371,6 @@ class DynamicArm(PhysicsPlant):
         self.sim_time += len(qr) * dt
         if rec is not None:
             self.trace.append(rec)
-
-
-def _torque_limits(spec: Any, name: str, n: int) -> np.ndarray | None:
-    """The torque limits in force (N m, (n,)) or None (see :class:`DynamicArm`)."""
-    if spec is None:
-        return None
-    if isinstance(spec, str):
-        if spec != "auto":
-            raise ValueError(
-                f"torque_limits must be 'auto', {n} torques (N m) or None, got {spec!r}"
-            )
-        if name != "Puma560":
-            return None
-        from .mujoco.model import PUMA_TORQUE_LIMITS
-
-        return np.array(PUMA_TORQUE_LIMITS, dtype=float)
-    lim = np.broadcast_to(np.asarray(spec, dtype=float), (n,)).copy()
-    if not np.all(np.isfinite(lim)) or np.any(lim <= 0):
-        raise ValueError(f"torque_limits must be {n} positive torques (N m), got {spec!r}")
-    return lim
-
-
-def stretched_ticks(plant: DynamicArm, q_from, q_to, n_move: int, qd_max) -> int:
-    r"""Ticks of a quintic from q_from to q_to that keep it within the limits.
-
-    The move's duration T grows until its peak speed :math:`15/8 |\Delta q_j| / T` is at most
-    90 % of ``qd_max`` on every joint (the servo's overshoot stays below the limit) and the
-    nominal model's inverse dynamics at 16 points along it stay within 90 % of the torque
-    limits (T grows by 25 % at a time, at most 12 times; gravity alone above a limit cannot be
-    helped by time and is left to the saturation count).
-    """
-    dq = np.abs(np.asarray(q_to, dtype=float) - np.asarray(q_from, dtype=float))
-    T = max(n_move * plant.dt, 1.875 * float(np.max(dq / (0.9 * np.asarray(qd_max)))))
-    lim = plant.torque_limits
-    if lim is not None and np.any(dq > 0):
-        s = np.linspace(0.0, 1.0, 16)
-        for _ in range(12):
-            u = s[:, None]
-            d = (np.asarray(q_to) - np.asarray(q_from))[None, :]
-            q = np.asarray(q_from) + d * (10 * u**3 - 15 * u**4 + 6 * u**5)
-            qd = d * (30 * u**2 - 60 * u**3 + 30 * u**4) / T
-            qdd = d * (60 * u - 180 * u**2 + 120 * u**3) / T**2
-            tau = np.array([plant._nominal_id.tau(q[i], qd[i], qdd[i]) for i in range(len(s))])
-            if np.all(np.abs(tau) <= 0.9 * lim):
-                break
-            T *= 1.25
-    return max(n_move, int(np.ceil(T / plant.dt - 1e-9)))
 
 
 class DynamicPuma(DynamicArm):

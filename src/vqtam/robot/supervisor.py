@@ -86,8 +86,7 @@ from typing import Any
 import numpy as np
 
 from .._validation import check_choice, check_int, check_real
-from .arm_collision import ArmCollision
-from .collision import ArmSkeleton
+from .arm_collision import collision_model
 from .motion_rules import MotionRules
 from .obstacles import Obstacle, parse_obstacle
 from .rules import STOP_REASONS, Stop, parse_reading, resolve_speed
@@ -368,23 +367,18 @@ class Supervisor(SetpointRules, MotionRules):
         self._model, self._n_checked = model, 0  # for the sizing hint of an early novelty stop
 
     def _collision_model(self, wants_self: bool) -> Any:
-        """The run's collision model (ArmCollision, ArmSkeleton) or None (nothing to check)."""
+        """The run's collision model (:func:`~vqtam.robot.arm_collision.collision_model`)."""
         if self.robot_ is None or not (self.obstacles or wants_self):
             return None
-        self.collision_model_ = "skeleton"
-        if self.geometry == "mesh":
-            try:
-                model = ArmCollision(
-                    self.robot_, self.obstacles, self.link_radius, self.self_collision
-                )
-            except ValueError:  # a prismatic joint: the skeleton's check
-                model = None
-            if model is not None:
-                self.collision_model_ = f"mesh capsules ({model.geometry.source})"
-                return model
-        if not self.obstacles:
-            return None
-        return ArmSkeleton(self.robot_, self.samples_per_link, self.obstacles, self.link_radius)
+        model, self.collision_model_ = collision_model(
+            self.robot_,
+            self.obstacles,
+            self.link_radius,
+            self.geometry,
+            self.self_collision,
+            self.samples_per_link,
+        )
+        return model
 
     def info(self) -> dict[str, Any]:
         """The resolved thresholds of the new rules, for the log's metadata."""
