@@ -208,10 +208,15 @@ def test_memory_one_fails_on_mujoco_as_on_the_other_plants(eight):
 
 # ---------------------------------------------------------------------------- collisions
 def _sphere_between_setpoints(eight, k, radius):
-    """A sphere on the wrist's swept path halfway between states k and k + 1."""
-    from vqtam.robot.kinematics import ee_positions
+    """A sphere on the gripper tip's swept path halfway between states k and k + 1 (the wrist
+    centre's path runs inside the wrist's collision capsules at the crossing, state 4)."""
+    from vqtam.robot.arm_geometry import arm_geometry
+    from vqtam.robot.kinematics import puma560
 
-    mid = ee_positions(((eight.joints[k] + eight.joints[k + 1]) / 2)[None, :])[0]
+    v = arm_geometry("Puma560").meshes[6].reshape(-1, 3)
+    tip = v[np.argmax(v[:, 2])]
+    T = puma560().fkine((eight.joints[k] + eight.joints[k + 1]) / 2).A
+    mid = T[:3, :3] @ tip + T[:3, 3]
     return f"sphere:{mid[0]},{mid[1]},{mid[2]},{radius}"
 
 
@@ -230,7 +235,7 @@ def test_thin_sphere_between_setpoints_stops_the_run_before_contact():
     assert _within_clearance(probe, eight.joints[k]) is None
     assert _within_clearance(probe, eight.joints[k + 1]) is None
     assert _within_clearance(probe, (eight.joints[k] + eight.joints[k + 1]) / 2)[0] < 0  # path
-    # the setpoint-only rule on the skeleton passes both setpoints too
+    # the supervisor's point check (the same capsules) passes both setpoints too
     sup = Supervisor(obstacles=[obstacle], link_radius=0.015)
     sup.reset(KinematicPuma(), model, eight.joints[0], None)
     assert sup.collision(eight.joints[k]) is None and sup.collision(eight.joints[k + 1]) is None
