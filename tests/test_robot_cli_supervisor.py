@@ -230,7 +230,9 @@ def thin_sphere():
 def test_the_swept_check_options(argv, caught):
     from vqtam.robot import parse_obstacle
 
-    sup = sup_from("--link-radius", "0.02", *argv)
+    # the skeleton's sphere on the wrist centre's path (the mesh model: test_robot_geometry)
+    sup = sup_from("--link-radius", "0.02", "--collision-geometry", "skeleton", *argv)
+    assert sup.geometry == "skeleton"
     log, _ = run(
         sup, KinematicPuma(0.0, random_state=1), obstacles=[parse_obstacle(thin_sphere())]
     )

@@ -60,6 +60,7 @@ def run(model, desired, mode="per_step", laps=2, supervisor="default", **kw):
     if mode == "via_points":
         kw.setdefault("via_period", STRIDE * DT)
     plant = DynamicPuma(payload_kg=2.0, q0=desired[0])
+    plant.torque_limits = None  # the dense eights (up to 1528 deg/s) are beyond its motors
     n = laps * (len(desired) - 1)
     return reproduce_dense(
         model,

@@ -292,7 +292,11 @@ def test_a_ten_kg_payload_is_reported_and_stopped_by_the_tracking_bound(tmp_path
     err = np.abs(got - commanded).max(axis=1)  # row 0: the start
     assert free.completed and "largest tracking error" in free.stop_message
     assert free.meta["max_tracking_error_seen"] == pytest.approx(err.max())
-    assert np.rad2deg(err.max()) > 1.0  # 1.4 deg on the toolbox PUMA (no torque limits)
+    assert np.rad2deg(err.max()) > 1.0  # the end of each move
+    # the rule also judges the following error of every tick (the readings' error_peak)
+    ticks = np.array([m.error_peak.max() for m in spy.readings[1:]])
+    assert free.meta["max_following_error_seen"] == pytest.approx(ticks.max())
+    err = np.maximum(err, np.r_[0.0, ticks])
     bound = 0.5 * err.max()
     first = int(np.flatnonzero(err > bound)[0])  # reading `first`: step first - 1
     plant = DynamicPuma(payload_kg=10.0, q0=EIGHT.cycle[0], settle_time=0.3)

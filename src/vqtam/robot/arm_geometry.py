@@ -25,8 +25,8 @@ Every check on the arm's shape (the supervisor's obstacle and self-collision rul
   link 0), except the pairs closer than 5 cm at the model's working pose or its zero pose
   (the wrist's links, built into each other: MoveIt's "always in collision" rule).
 
-The geometry is computed once per arm and process (``functools.lru_cache``, about 0.1 s for
-the PUMA), from the installed files only (nothing is downloaded).
+The geometry is computed once per arm and process (``functools.lru_cache``), from the
+installed files only (nothing is downloaded).
 """
 
 from __future__ import annotations
