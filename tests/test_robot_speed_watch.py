@@ -13,8 +13,15 @@ import numpy as np
 import pytest
 
 from vqtam.cli import main
-from vqtam.robot import DynamicArm, DynamicPuma, KinematicPuma, Supervisor, get_eight, reproduce
-from vqtam.robot import read_log
+from vqtam.robot import (
+    DynamicArm,
+    DynamicPuma,
+    KinematicPuma,
+    Supervisor,
+    get_eight,
+    read_log,
+    reproduce,
+)
 from vqtam.robot.supervisor import PUMA560_JOINT_SPEED
 
 EIGHT = get_eight("vertical_gerono")
