@@ -128,6 +128,8 @@ class ArmCollision:
         self.self_collision = bool(self_collision)
         self.reach = g.reach(robot)
         self._dh = _dh(robot)
+        self._caps = np.ascontiguousarray(np.column_stack([g.p0, g.p1, g.radius]))
+        self._obs = np.ascontiguousarray(np.column_stack([self.kinds, self.pars]))
         self.compiled = False
         if self._dh is not None:
             q = np.random.default_rng(1).uniform(-1, 1, int(robot.n))
@@ -135,6 +137,8 @@ class ArmCollision:
             frames_dh(q, *self._dh, mine)
             theirs = np.asarray(robot.fkine_all(q).A, dtype=float)
             self.compiled = bool(np.allclose(mine, theirs, rtol=0, atol=1e-9))
+            a, d, ca, sa, offset, mdh, base = self._dh
+            self._packed = (np.ascontiguousarray([a, d, ca, sa, offset]), mdh, base)
 
     def frames(self, q: np.ndarray) -> np.ndarray:
         """The frames of ``q`` (n + 1, 4, 4): the base, then every link."""
@@ -179,32 +183,38 @@ class ArmCollision:
 
         ``q_a`` None or ``spacing`` None: only ``q_b`` is checked.
         """
-        from .capsule_kernels import check_frames, sweep_capsules
+        from .capsule_kernels import check_frames, sweep_packed
 
         q_b = np.asarray(q_b, dtype=float)
+        g = self.geometry
+        if self.compiled:  # the 1 kHz path: one call, the count inside
+            swept = q_a is not None and spacing is not None
+            q_a = q_b if q_a is None else np.asarray(q_a, dtype=float)
+            n, i, what, idx, cap, dist = sweep_packed(
+                q_a, q_b, spacing or 1.0, self.reach, _MAX_SWEEP, *self._packed, self._caps,
+                g.frame, self._obs, self.mask, self.pairs, self.clearance, swept,
+            )  # fmt: skip
+            return None if i < 0 else self._hit(q_a, q_b, n, i, what, idx, cap, dist)
         if q_a is None or spacing is None:
             q_a, n, margin = q_b, 1, 0.0
         else:
             q_a = np.asarray(q_a, dtype=float)
             n = self.n_sweep(q_a, q_b, spacing)
             margin = self.self_spacing(spacing)
-        g = self.geometry
         args = (g.frame, g.p0, g.p1, g.radius, self.kinds, self.pars, self.mask, self.pairs)
-        if self.compiled:
-            i, what, idx, cap, dist = sweep_capsules(
-                q_a, q_b, n, *self._dh, *args, self.clearance, margin
-            )
-        else:
-            i = -1
-            w0, w1 = np.empty((g.n_capsules, 3)), np.empty((g.n_capsules, 3))
-            for k in range(1, n + 1):
-                frames = self.frames(q_a + k / n * (q_b - q_a))
-                what, idx, cap, dist = check_frames(frames, *args, self.clearance, margin, w0, w1)
-                if what >= 0:
-                    i = k
-                    break
-        if i < 0:
-            return None
+        i = -1
+        w0, w1 = np.empty((g.n_capsules, 3)), np.empty((g.n_capsules, 3))
+        for k in range(1, n + 1):
+            frames = self.frames(q_a + k / n * (q_b - q_a))
+            what, idx, cap, dist = check_frames(frames, *args, self.clearance, margin, w0, w1)
+            if what >= 0:
+                i = k
+                break
+        return None if i < 0 else self._hit(q_a, q_b, n, i, what, idx, cap, dist)
+
+    def _hit(self, q_a, q_b, n, i, what, idx, cap, dist) -> Hit:
+        """The Hit of violation (what, idx, cap, dist) at configuration i of n."""
+        g = self.geometry
         s = i / n
         q = q_a + s * (q_b - q_a)
         w0, w1 = g.world(self.frames(q))

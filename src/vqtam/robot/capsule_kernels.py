@@ -23,7 +23,13 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["capsule_distance", "frames_dh", "segment_distance", "sweep_capsules"]
+__all__ = [
+    "capsule_distance",
+    "frames_dh",
+    "segment_distance",
+    "sweep_capsules",
+    "sweep_packed",
+]
 
 _BOX_TOL = 1e-5  # metres: the box search stops when its bound is this tight
 
@@ -234,3 +240,38 @@ def sweep_capsules(
         if what >= 0:
             return i, what, idx, cap, dist
     return -1, -1, -1, -1, 0.0
+
+
+@njit(cache=True, nogil=True)
+def sweep_packed(
+    q_a, q_b, spacing, reach, max_n, dh, mdh, base, caps, cap_frame, obs, mask, pairs,
+    clearance, swept,
+):  # pragma: no cover - compiled  # fmt: skip
+    """:func:`sweep_capsules` with the count of configurations computed here and the arrays
+    packed (fewer arguments: numba's dispatch costs per argument, and this runs twice per
+    1 kHz tick). ``dh`` (5, n): a, d, cos alpha, sin alpha, offset; ``caps`` (n_caps, 7): p0,
+    p1, r; ``obs`` (n_obs, 7): kind, parameters. ``swept`` False: q_b alone, pairs at contact.
+
+    Returns (n, i, what, index, capsule, distance).
+    """
+    nj = q_a.shape[0]
+    n = 1
+    margin = 0.0
+    if swept:
+        step = spacing
+        if pairs.shape[0] > 0:
+            step = max(spacing / 2.0, 1e-3)
+            margin = step
+        bound = 0.0
+        for j in range(nj):
+            bound += reach[j] * abs(q_b[j] - q_a[j])
+        if math.isfinite(bound):
+            n = int(min(max_n, max(1, math.ceil(bound / step))))
+    else:
+        q_a = q_b
+    i, what, idx, cap, dist = sweep_capsules(
+        q_a, q_b, n, dh[0], dh[1], dh[2], dh[3], dh[4], mdh, base,
+        cap_frame, caps[:, 0:3], caps[:, 3:6], caps[:, 6], obs[:, 0].astype(np.int64),
+        obs[:, 1:7], mask, pairs, clearance, margin,
+    )  # fmt: skip
+    return n, i, what, idx, cap, dist
