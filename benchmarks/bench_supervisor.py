@@ -15,9 +15,9 @@ after it is read); with obstacles both run the collision rule. Rows, every peer 
   the next (tens of degrees, tens of configurations per sweep).
 
 Each row is the whole supervisor (every rule) per control step: ``check_setpoint`` +
-``check_measurement``, median over the path, microseconds; target <= 50 us at 1 kHz with 3
-obstacles. Run: ``PYTHONPATH=src python benchmarks/bench_supervisor.py [--quick]``. It never
-fails on time.
+``check_measurement``, median over the path, microseconds of CPU time (``--wall``: wall
+clock); target <= 50 us at 1 kHz with 3 obstacles. Run: ``PYTHONPATH=src python
+benchmarks/bench_supervisor.py [--quick] [--wall]``. It never fails on time.
 """
 
 from __future__ import annotations
@@ -32,6 +32,10 @@ import numpy as np
 from vqtam.robot import KinematicPuma, Measurement, Supervisor, get_eight
 from vqtam.robot.dense import dense_eight
 from vqtam.robot.kinematics import arm_points
+
+#: The timer: this thread's CPU time (the machine is shared; wall-clock medians of a
+#: descheduled process measure the queue), ``--wall`` for ``time.perf_counter``.
+CLOCK = time.thread_time
 
 OBSTACLES = ["floor:z=0.05", "sphere:0.9,0.6,0.2,0.05", "box:-0.6,0.4,0.0,-0.2,0.8,0.6"]
 
@@ -66,7 +70,7 @@ def per_step_us(path: np.ndarray, mode: str, repeats: int) -> float:
     for _ in range(repeats):
         sup.reset(plant, _Model(), path[0], 0.0, period=1e-3)
         for k, q in enumerate(path[1:], start=1):
-            t0 = time.perf_counter()
+            t0 = CLOCK()
             if mode == "toolbox":
                 _toolbox_point_check(sup, q)
                 _toolbox_point_check(sup, q)
@@ -75,14 +79,17 @@ def per_step_us(path: np.ndarray, mode: str, repeats: int) -> float:
                 stop = stop or sup.check_measurement(Measurement(q, k * 1e-3))
                 if stop is not None:
                     raise RuntimeError(f"the benchmark path collides: {stop.message}")
-            times.append(time.perf_counter() - t0)
+            times.append(CLOCK() - t0)
     return 1e6 * float(np.median(times))
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer repeats")
+    parser.add_argument("--wall", action="store_true", help="wall clock, not CPU time")
     args = parser.parse_args()
+    global CLOCK
+    CLOCK = time.perf_counter if args.wall else time.thread_time
     eight = get_eight("vertical_gerono")
     dense = dense_eight(eight, 1e-3, 0.05, "jtraj")[:: 2 if args.quick else 1]
     sparse = np.vstack([eight.cycle, eight.cycle[:1]])
@@ -103,8 +110,8 @@ def main() -> None:
     peer = timed[0][1]
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(
-        f"supervisor per control step, 3 obstacles ({platform.processor() or 'cpu'}; load "
-        f"{load:.1f}, CPU/wall {busy:.2f})"
+        f"supervisor per control step, 3 obstacles ({platform.processor() or 'cpu'}; "
+        f"{'wall clock' if args.wall else 'CPU time'}; load {load:.1f}, CPU/wall {busy:.2f})"
     )
     print(f"{'check':42s} {'path':9s} {'us/step':>9s} {'vs issue 9':>11s}")
     for label, us, path in timed:
