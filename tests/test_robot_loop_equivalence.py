@@ -82,6 +82,7 @@ def run_sparse(name):
     taught = teach(DynamicPuma(q0=EIGHT.joints[0]), EIGHT.joints)
     md = vqtam.TrajectoryModel.paper(memory=2, random_state=0).fit(taught, cyclic=True)
     plant = DynamicPuma(payload_kg=2.0, q0=EIGHT.joints[0])
+    plant.torque_limits = None  # recorded before the motors had limits (issue 16)
     return reproduce(md, plant, md.start_histories_[0], 8, Supervisor())
 
 
@@ -90,7 +91,9 @@ def run_dense(name):
     step = np.abs(np.diff(desired, axis=0)).max(axis=0)
 
     def plant():
-        return DynamicPuma(payload_kg=2.0, q0=desired[0])
+        p = DynamicPuma(payload_kg=2.0, q0=desired[0])
+        p.torque_limits = None  # recorded before the motors had limits (issue 16)
+        return p
 
     if name == "dense_step_mts":
         sup = Supervisor(novelty_threshold=None)
