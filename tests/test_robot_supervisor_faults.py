@@ -240,13 +240,13 @@ def test_the_point_check_misses_the_thin_sphere_the_sweep_catches(tmp_path):
     for q in (a, b):  # at the setpoints the arm is clear of it
         assert ball.signed_distance(arm_points(q)[0]).min() > clearance
     plant = KinematicPuma(0.0, random_state=1)
-    points = Supervisor(obstacles=[ball], link_radius=clearance, swept=False)
+    points = Supervisor(obstacles=[ball], link_radius=clearance, swept=False, geometry="skeleton")
     missed, _, _ = sparse(None, tmp_path, points, plant=plant)
     assert missed.completed
     log, path, drv = sparse(
         None,
         tmp_path,
-        Supervisor(obstacles=[ball], link_radius=clearance),
+        Supervisor(obstacles=[ball], link_radius=clearance, geometry="skeleton"),
         plant=KinematicPuma(0.0, random_state=1),
         at=K,
     )
@@ -265,12 +265,19 @@ def test_the_swept_check_stops_the_dynamic_arm_before_contact(tmp_path):
 
     hit = DynamicPuma(q0=EIGHT.cycle[0], record=True, settle_time=0.3)
     sparse(
-        None, tmp_path, Supervisor(obstacles=[ball], link_radius=clearance, swept=False), plant=hit
+        None,
+        tmp_path,
+        Supervisor(obstacles=[ball], link_radius=clearance, swept=False, geometry="skeleton"),
+        plant=hit,
     )
     assert closest(hit) < 0  # without the sweep the arm goes through the ball
     safe = DynamicPuma(q0=EIGHT.cycle[0], record=True, settle_time=0.3)
     log, path, drv = sparse(
-        None, tmp_path, Supervisor(obstacles=[ball], link_radius=clearance), plant=safe, at=K
+        None,
+        tmp_path,
+        Supervisor(obstacles=[ball], link_radius=clearance, geometry="skeleton"),
+        plant=safe,
+        at=K,
     )
     check_stop(log, path, drv, "collision", K)
     assert closest(safe) > 0  # stopped before contact
@@ -285,7 +292,11 @@ def test_a_ten_kg_payload_is_reported_and_stopped_by_the_tracking_bound(tmp_path
     err = np.abs(got - commanded).max(axis=1)  # row 0: the start
     assert free.completed and "largest tracking error" in free.stop_message
     assert free.meta["max_tracking_error_seen"] == pytest.approx(err.max())
-    assert np.rad2deg(err.max()) > 1.0  # 1.4 deg on the toolbox PUMA (no torque limits)
+    assert np.rad2deg(err.max()) > 1.0  # the end of each move
+    # the rule also judges the following error of every tick (the readings' error_peak)
+    ticks = np.array([m.error_peak.max() for m in spy.readings[1:]])
+    assert free.meta["max_following_error_seen"] == pytest.approx(ticks.max())
+    err = np.maximum(err, np.r_[0.0, ticks])
     bound = 0.5 * err.max()
     first = int(np.flatnonzero(err > bound)[0])  # reading `first`: step first - 1
     plant = DynamicPuma(payload_kg=10.0, q0=EIGHT.cycle[0], settle_time=0.3)

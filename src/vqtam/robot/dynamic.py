@@ -54,6 +54,7 @@ from .rigid_body import (  # perturbed_*: re-exported, their home before the spl
     perturbed_arm,
     perturbed_puma560,
 )
+from .time_scaling import resolve_torque_limits, stretched_ticks
 
 __all__ = ["CONTROLLERS", "DynamicArm", "DynamicPuma", "perturbed_arm", "perturbed_puma560"]
 
@@ -106,6 +107,13 @@ class DynamicArm(PhysicsPlant):
     armature : float, default=0.01
         Rotor inertia, kg m^2, given to every joint the model leaves without one (arm and
         controller alike; the PUMA 560 has its own on every joint).
+    torque_limits : "auto", array_like of shape (n_joints,) or None, default="auto"
+        Motor torque limits, N m: the controller's torque is clipped there at every tick and
+        the clipped ticks are counted (``saturated_steps``). ``"auto"``: the PUMA 560's
+        published maxima (:data:`vqtam.robot.mujoco.model.PUMA_TORQUE_LIMITS`, Armstrong,
+        Khatib and Burdick 1986); the toolbox's other models carry none, and none are
+        invented: they run unlimited (``torque_limits`` None, recorded in the log's meta)
+        unless given here.
 
     Attributes
     ----------
@@ -117,6 +125,8 @@ class DynamicArm(PhysicsPlant):
         sim_time / wall_time (> 1: faster than real time).
     trace : list of ndarray, shape (n_steps, n_joints)
         With ``record=True``, the joint angles at every control step of each command.
+    saturated_steps, n_steps : int
+        Control ticks with a motor clipped at its torque limit, and all control ticks.
     """
 
     def __init__(
@@ -137,6 +147,7 @@ class DynamicArm(PhysicsPlant):
         payload_position=(0.0, 0.0, 0.0),
         record: bool = False,
         armature: float = 0.01,
+        torque_limits: Any = "auto",
     ) -> None:
         self.payload_kg = check_real(payload_kg, "payload_kg", low=0.0)
         self.mass_error_pct = check_real(
@@ -196,6 +207,11 @@ class DynamicArm(PhysicsPlant):
         self.sim_time = 0.0
         self.wall_time = 0.0
         self.trace: list[np.ndarray] = []
+        self.torque_limits = resolve_torque_limits(torque_limits, self.robot_name, self._n)
+        self.saturated_steps = 0
+        self.n_steps = 0
+        self._speed_cap: np.ndarray | None = None
+        self._peaks = (np.zeros(self._n), np.zeros(self._n))
 
     def __repr__(self) -> str:
         return (
@@ -207,12 +223,18 @@ class DynamicArm(PhysicsPlant):
 
     # ------------------------------------------------------------------ Plant
     def command(self, setpoint) -> None:
-        """Track a quintic from the last setpoint to ``setpoint`` for ``settle_time`` seconds."""
+        """Track a quintic from the last setpoint to ``setpoint`` for ``settle_time`` seconds
+        (longer when :meth:`limit_speed` asks for it)."""
         sp = self.validate_setpoint(setpoint)
         n = max(1, round(self.settle_time / self.dt))
         n_move = max(1, round(self.move_fraction * n))
+        if self._speed_cap is not None:  # a longer move, the same hold after it
+            longer = stretched_ticks(self, self._ref, sp, n_move, self._speed_cap)
+            n, n_move = n + longer - n_move, longer
+        ref = self._reference(self._ref, sp, n, n_move)
+        self._peaks = (np.zeros(self._n), np.zeros(self._n))
         t0 = time.perf_counter()
-        self._simulate(self._reference(self._ref, sp, n, n_move))
+        self._simulate(ref)
         self.wall_time += time.perf_counter() - t0
         self._ref = sp
 
@@ -240,14 +262,35 @@ class DynamicArm(PhysicsPlant):
             The simulation diverged.
         """
         q2, qd2, qdd2 = check_reference(self, q_ref, qd_ref, qdd_ref)
+        self._peaks = (np.zeros(self._n), np.zeros(self._n))
         t0 = time.perf_counter()
         self._simulate((q2, qd2, qdd2))
         self.wall_time += time.perf_counter() - t0
         self._ref = q2[-1].copy()
 
     def read(self, timeout: float | None = None) -> Measurement:
-        """Joint angles and velocities at the end of the last command, sim-time stamped."""
-        return Measurement(self._q.copy(), self.sim_time, self._qd.copy())
+        """Joint angles and velocities at the end of the last command, sim-time stamped, with
+        the peak speed and following error of its ticks."""
+        qd_peak, err_peak = self._peaks
+        return Measurement(
+            self._q.copy(), self.sim_time, self._qd.copy(), qd_peak.copy(), err_peak.copy()
+        )
+
+    def planned_peak_speed(self, q_from, q_to) -> np.ndarray:
+        """Peak joint speeds, rad/s (n_joints,), of the quintic ``command(q_to)`` would track
+        from ``q_from``: 15/8 |dq| / T (T the move's duration)."""
+        n = max(1, round(self.settle_time / self.dt))
+        n_move = max(1, round(self.move_fraction * n))
+        if self._speed_cap is not None:
+            n_move = stretched_ticks(self, np.asarray(q_from), np.asarray(q_to), n_move,
+                                     self._speed_cap)  # fmt: skip
+        dq = np.abs(np.asarray(q_to, dtype=float) - np.asarray(q_from, dtype=float))
+        return dq / self.dt if n_move <= 1 else 1.875 * dq / (n_move * self.dt)
+
+    def limit_speed(self, qd_max) -> None:
+        """Stretch every later ``command`` in time to stay within ``qd_max`` (rad/s per joint,
+        None: no limit) and the torque limits (:func:`stretched_ticks`)."""
+        self._speed_cap = None if qd_max is None else np.asarray(qd_max, dtype=float).copy()
 
     def reset(self, q) -> None:
         """Place the arm at rest at ``q`` (n_joints,), radians (the reference follows)."""
@@ -298,6 +341,9 @@ class DynamicArm(PhysicsPlant):
         ct = self.controller == "computed_torque"
         rec = np.empty((len(qr), self._n)) if self.record else None
         solve = np.linalg.solve
+        lim = self.torque_limits
+        qd_peak, err_peak = self._peaks
+        sat = 0
         with np.errstate(over="ignore", invalid="ignore"):
             for k in range(len(qr)):
                 e = qr[k] - q
@@ -306,11 +352,18 @@ class DynamicArm(PhysicsPlant):
                     tau = nominal.tau(q, qd, qddr[k] + kd * ed + kp * e)
                 else:
                     tau = kp * e + kd * ed + nominal.tau(q, zeros6, zeros6)
+                if lim is not None and np.any(np.abs(tau) > lim):
+                    sat += 1
+                    tau = np.clip(tau, -lim, lim)
                 qdd = solve(arm.inertia(q), tau - arm.tau(q, qd, zeros6))
                 qd += dt * qdd
                 q += dt * qd
+                np.maximum(qd_peak, np.abs(qd), out=qd_peak)
+                np.maximum(err_peak, np.abs(qr[k] - q), out=err_peak)
                 if rec is not None:
                     rec[k] = q
+        self.saturated_steps += sat
+        self.n_steps += len(qr)
         if not (np.all(np.isfinite(q)) and np.abs(qd).max() < _MAX_SPEED):
             raise FloatingPointError(
                 f"the dynamic simulation diverged (joint speed above {_MAX_SPEED:g} rad/s or "
