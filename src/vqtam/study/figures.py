@@ -23,6 +23,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from matplotlib.lines import Line2D
 
 from . import summary
 from .figure_style import (
@@ -34,8 +35,11 @@ from .figure_style import (
     _figure,
     _log_ticks,
     _pooled,
+    _sqrt_axis,
     _styled,
 )
+
+_REPRODUCED = "#1f77b4"
 
 __all__ = [
     "e1_paths",
@@ -58,36 +62,123 @@ def _eights():
 # ------------------------------------------------------------------------------ E1
 @_styled
 def e1_paths(result: Any):
-    """Desired vs reproduced end-effector paths, memory 2 (top) and 1 (bottom), seed 0."""
+    """Desired vs reproduced end-effector paths, one row per eight, memory 2 (left) and 1
+    (right), seed 0; each panel on its own equal-scale box with tick values in metres.
+
+    The states of the desired eight are numbered (the crossing "0,4"); a reproduced setpoint
+    is numbered with its step where that number has room (:func:`_place_numbers`): the
+    first visit of a place is numbered, later visits that would cover it are not.
+    """
+    from matplotlib.ticker import MaxNLocator
+
     from ..robot.figures import plot_path
 
     eights = _eights()
     names = [n for n in result.eights if n in result.traces]
-    fig = _figure((2.9 * max(1, len(names)), 6.2))
-    for row, memory in enumerate((2, 1)):
-        for col, name in enumerate(names):
+    rows = max(1, len(names))
+    fig = _figure((7.2, min(9.5, 2.35 * rows + 0.35)))
+    labels: list[tuple[Any, list]] = []
+    for row, name in enumerate(names):
+        for col, memory in enumerate((2, 1)):
             tr = result.traces[name].get(memory)
-            ax = fig.add_subplot(
-                2, len(names), row * len(names) + col + 1, projection="3d", proj_type="ortho"
-            )
+            ax = fig.add_subplot(rows, 2, 2 * row + col + 1, projection="3d", proj_type="ortho")
             if tr is None:
                 continue
-            plot_path(
-                eights[name],
-                tr["ee"],
-                None,
-                ax=ax,
-                number_reproduced=True,
-                title=f"{name}\nmemory {memory}",
-            )
+            plot_path(eights[name], tr["ee"], None, ax=ax, number_reproduced=False)
             leg = ax.get_legend()
-            if leg is not None and (row, col) != (0, 0):
+            if leg is not None:
                 leg.remove()
-            # no tick labels: the path's shape is the point, and 3-D ticks are slow to draw
-            for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
-                axis.set_ticklabels([])
-                axis.label.set_size(7)
+            ax.set_title(f"{name}, memory {memory}", fontsize=8, pad=0)
+            # the path's own box (not the robot's base): the eight fills the panel
+            pts = np.vstack([eights[name].points, np.asarray(tr["ee"], dtype=float)])
+            pts = pts[np.all(np.isfinite(pts), axis=1)]
+            lo, hi = pts.min(axis=0), pts.max(axis=0)
+            centre, half = (lo + hi) / 2, max(float(np.max(hi - lo)) / 2, 0.02) * 1.1
+            for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre, strict=True):
+                setter(c - half, c + half)
+            ax.set_box_aspect((1.0, 1.0, 1.0), zoom=0.9)
+            for axis, letter in zip((ax.xaxis, ax.yaxis, ax.zaxis), "xyz", strict=True):
+                axis.set_major_locator(MaxNLocator(nbins=2, steps=[1, 2, 5, 10]))
+                axis.set_tick_params(labelsize=6, pad=0)
+                axis.set_label_text(f"{letter} (m)", fontsize=6.5)
+                axis.labelpad = 2
+            # the numbers are placed once the layout is known (below)
+            desired = [(t.get_text(), t.get_position_3d()) for t in list(ax.texts)]
+            for t in list(ax.texts):
+                t.remove()
+            ee = [(str(k), p) for k, p in enumerate(np.asarray(tr["ee"]), start=1)]
+            labels.append((ax, desired, ee))
+    handles = [
+        Line2D([], [], ls="--", color="0.25", marker="o", ms=3, label="desired (state numbers)"),
+        Line2D(
+            [], [], color=_REPRODUCED, marker="o", mfc="none", ms=5,
+            label="reproduced (step numbers where they have room)",
+        ),
+    ]  # fmt: skip
+    fig.legend(handles=handles, loc="outside lower center", ncol=2, frameon=False)
+    _place_numbers(fig, labels)
     return fig
+
+
+def _place_numbers(fig, labels) -> None:
+    """Number states and steps of 3-D panels in figure coordinates without covering text.
+
+    Draws the figure once (the layout is then frozen), projects every labelled point to the
+    figure and tries a few offsets around it: a desired state's number takes the free offset
+    nearest above it (the least covered one if none is free), a reproduced step's number is
+    left out when no offset is free.
+    """
+    from mpl_toolkits.mplot3d import proj3d
+
+    from .figure_check import boxes_overlap, drawn_texts
+
+    taken = [box for _, box in drawn_texts(fig)]
+    fig.set_layout_engine("none")
+    renderer = fig.canvas.get_renderer()
+    w, h = fig.bbox.width, fig.bbox.height
+    d = 6.0 * fig.dpi / 72.0
+    desired_offsets = [(0, d), (-d, d), (d, d), (-1.3 * d, 0), (1.3 * d, 0), (0, -d)]
+    step_offsets = [(0, -d), (d, -d), (-d, -d), (1.3 * d, 0), (-1.3 * d, 0), (0, d)]
+    for ax, desired, steps in labels:
+        frame = ax.bbox
+        proj = ax.get_proj()
+        for group, offsets, color, size, must in (
+            (desired, desired_offsets, "0.15", 7.5, True),
+            (steps, step_offsets, _REPRODUCED, 6.0, False),
+        ):
+            for text, (x, y, z) in group:
+                if not text:
+                    continue
+                px, py, _ = proj3d.proj_transform(x, y, z, proj)
+                X, Y = ax.transData.transform((px, py))
+                best = None
+                for dx, dy in offsets:
+                    t = fig.text(
+                        (X + dx) / w, (Y + dy) / h, text, color=color, fontsize=size,
+                        ha="center", va="center",
+                    )  # fmt: skip
+                    box = t.get_window_extent(renderer)
+                    inside = frame.x0 <= box.x0 and box.x1 <= frame.x1
+                    inside = inside and frame.y0 <= box.y0 and box.y1 <= frame.y1
+                    cover = sum(
+                        max(0.0, min(box.x1, b.x1) - max(box.x0, b.x0))
+                        * max(0.0, min(box.y1, b.y1) - max(box.y0, b.y0))
+                        for b in taken
+                        if boxes_overlap(box, b)
+                    )
+                    if inside and cover == 0.0:
+                        if best is not None:
+                            best[0].remove()
+                        best = (t, box, 0.0)
+                        break
+                    if must and (best is None or cover < best[2]):
+                        if best is not None:
+                            best[0].remove()
+                        best = (t, box, cover)
+                    else:
+                        t.remove()
+                if best is not None:
+                    taken.append(best[1])
 
 
 @_styled
@@ -103,7 +194,7 @@ def e1_states(result: Any, memory: int, eight: str | None = None, n_states: int 
         joints,
         desired=eights[name],
         ncols=3,
-        panel_size=3.4,
+        panel_size=2.3,
         title=f"{name}, memory {memory}: states 0-{len(joints) - 1} of the closed-loop "
         "reproduction\n(measured joints; open circle: end-effector; dashed: the desired eight)",
     )
@@ -114,7 +205,7 @@ def e1_states(result: Any, memory: int, eight: str | None = None, n_states: int 
 def e2_memory(result: Any):
     """Fig. 4a: NRMSE of the setpoints against the memory order (mean ± 95 % CI)."""
     rows = summary.e2_rows(result.tables)
-    fig = _figure((8.6, 3.3))
+    fig = _figure((7.2, 2.9))
     ax, ax2 = fig.subplots(1, 2)
     for name in result.eights:
         rs = [r for r in rows if r["eight"] == name]
@@ -138,14 +229,14 @@ def e2_memory(result: Any):
     )
     ax.set_xlabel("memory order n_theta")
     ax.set_ylabel("NRMSE of the setpoints (deg)")
-    ax.set_title("NRMSE vs memory order", fontsize=10)
-    ax.legend(fontsize=7, frameon=False)
+    ax.set_title("NRMSE vs memory order")
+    ax.legend(frameon=False)
     ax.grid(alpha=0.3)
     ax2.bar([r["memory"] for r in pooled], [r["whole_eight_pct"] for r in pooled], color="0.5")
     ax2.set_xlabel("memory order n_theta")
     ax2.set_ylabel("runs reproducing the whole eight (%)")
     ax2.set_ylim(0, 105)
-    ax2.set_title("all 7 states in the eight's order", fontsize=10)
+    ax2.set_title("all 7 states in the eight's order")
     ax2.grid(alpha=0.3, axis="y")
     return fig
 
@@ -155,8 +246,9 @@ def e2_memory(result: Any):
 def e3_noise(result: Any):
     """Fig. 4b: NRMSE against the variance of the input noise (deg^2), three methods."""
     rows = _pooled(summary.e3_rows(result.tables))
-    fig = _figure((9.6, 3.4))
+    fig = _figure((7.2, 2.9))
     ax, ax2 = fig.subplots(1, 2)
+    levels = sorted({r["variance_deg2"] for r in rows})
     for method, color in _METHOD_COLORS.items():
         rs = [r for r in rows if r["method"] == method]
         if not rs:
@@ -171,16 +263,16 @@ def e3_noise(result: Any):
             method,
         )
         ax2.plot(x, [r["whole_eight_pct"] for r in rs], "o-", ms=4, color=color, label=method)
-    ax.set_xlabel("input-noise variance sigma^2 (deg^2)")
+    for a in (ax, ax2):
+        _sqrt_axis(a, levels)
+        a.set_xlabel("variance sigma^2 of the input noise (deg^2, sqrt scale)")
+        a.grid(alpha=0.3)
     ax.set_ylabel("NRMSE of the setpoints (deg)")
-    ax.set_title("NRMSE vs noise variance (mean ± 95 % CI)", fontsize=10)
-    ax.legend(fontsize=8, frameon=False)
-    ax.grid(alpha=0.3)
-    ax2.set_xlabel("input-noise variance sigma^2 (deg^2)")
+    ax.set_title("NRMSE vs noise variance (mean ± 95 % CI)")
+    ax.legend(frameon=False)
     ax2.set_ylabel("runs reproducing the whole eight (%)")
     ax2.set_ylim(-3, 103)
-    ax2.set_title("reproduction kept", fontsize=10)
-    ax2.grid(alpha=0.3)
+    ax2.set_title("reproduction kept")
     return fig
 
 
@@ -189,7 +281,7 @@ def e3_noise(result: Any):
 def e4_epochs(result: Any):
     """Fig. 5a: NRMSE against training epochs, Gaussian vs rectangular neighbourhood."""
     rows = _pooled(summary.e4_rows(result.tables))
-    fig = _figure((9.0, 3.3))
+    fig = _figure((7.2, 2.9))
     ax, ax2 = fig.subplots(1, 2)
     for nbh, color in _NBH_COLORS.items():
         rs = [r for r in rows if r["neighborhood"] == nbh]
@@ -209,15 +301,15 @@ def e4_epochs(result: Any):
     ax2.set_xscale("log")
     epochs = [r["epochs"] for r in rows]
     for a in (ax, ax2):
-        a.set_xlabel("training epochs (T = epochs x 8 training pairs)")
+        a.set_xlabel("training epochs (T = epochs x 8 pairs)")
         a.grid(alpha=0.3, which="both")
         _log_ticks(a, epochs)
     ax.set_ylabel("NRMSE of the setpoints (deg)")
-    ax.set_title("NRMSE vs training epochs (mean ± 95 % CI)", fontsize=10)
-    ax.legend(fontsize=8, frameon=False)
+    ax.set_title("NRMSE vs training epochs (mean ± 95 % CI)")
+    ax.legend(frameon=False)
     ax2.set_ylabel("runs reproducing the whole eight (%)")
     ax2.set_ylim(-3, 103)
-    ax2.set_title("reproduction reached", fontsize=10)
+    ax2.set_title("reproduction reached")
     return fig
 
 
@@ -227,7 +319,7 @@ def e5_base_joint(result: Any):
     rows = summary.e5_rows(result.tables)
     epochs = list(result.settings.e5_epochs)
     names = result.eights
-    fig = _figure((2.6 * len(names), 2.4 * len(epochs) + 0.3))
+    fig = _figure((7.2, 2.1 * len(epochs) + 0.4))
     axes = np.atleast_2d(fig.subplots(len(epochs), len(names), squeeze=False))
     for i, ep in enumerate(epochs):
         for j, name in enumerate(names):
@@ -269,8 +361,8 @@ def e5_base_joint(result: Any):
                 ms=5,
                 label="desired",
             )
-            ax.set_title(f"{name}, {ep} epochs", fontsize=8)
-            ax.tick_params(labelsize=7)
+            ax.set_title(f"{name}, {ep} epochs", fontsize=7.5)
+            ax.tick_params(labelsize=6.5)
             ax.grid(alpha=0.3)
             desired = [r["desired_deg"] for r in rs]
             if desired and np.ptp(desired) < _STILL_DEG:
@@ -280,11 +372,11 @@ def e5_base_joint(result: Any):
                 ax.text(
                     0.5,
                     0.82,
-                    "the base joint does not move\non this eight (desired 0 deg)",
+                    "the base joint does\nnot move on this eight\n(desired 0 deg)",
                     transform=ax.transAxes,
                     ha="center",
                     va="top",
-                    fontsize=7,
+                    fontsize=6.5,
                     color="0.3",
                 )
             if j == 0:
@@ -292,7 +384,7 @@ def e5_base_joint(result: Any):
             if i == len(epochs) - 1:
                 ax.set_xlabel("step", fontsize=8)
     handles, labels = axes[0, 0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside lower center", ncol=3, fontsize=8, frameon=False)
+    fig.legend(handles, labels, loc="outside lower center", ncol=3, frameon=False)
     return fig
 
 
@@ -300,7 +392,7 @@ def e5_base_joint(result: Any):
 @_styled
 def e6_robot(result: Any):
     """E6: NRMSE under each dynamic-PUMA condition, and against the tracking noise."""
-    fig = _figure((10.0, 3.6))
+    fig = _figure((7.2, 3.6))
     ax, ax2 = fig.subplots(1, 2, width_ratios=(1.5, 1))
     rows = summary.e6_robot_rows(result.tables)
     if rows:
@@ -322,7 +414,7 @@ def e6_robot(result: Any):
                 error_kw={"lw": 0.8},
             )
         ax.set_yticks(
-            y, [r["condition"] + ("" if r["in_rule"] else " (stress)") for r in rows], fontsize=8
+            y, [r["condition"] + ("" if r["in_rule"] else " (stress)") for r in rows], fontsize=7
         )
         ax.invert_yaxis()
         ax.set_xlabel("NRMSE (deg)")
@@ -330,10 +422,10 @@ def e6_robot(result: Any):
             f"{getattr(result.settings, 'plant', 'dynamic')} PUMA, computed torque with the "
             "nominal model\n"
             f"({result.settings.n_dynamic_seeds} seeds x 4 eights)",
-            fontsize=9,
+            fontsize=7.5,
         )
-        ax.legend(
-            fontsize=7, frameon=False, loc="upper center", bbox_to_anchor=(0.5, -0.18), ncol=3
+        fig.legend(
+            *ax.get_legend_handles_labels(), frameon=False, loc="outside lower center", ncol=3
         )
         ax.grid(alpha=0.3, axis="x")
     rows = summary.e6_tracking_rows(result.tables)
@@ -348,8 +440,7 @@ def e6_robot(result: Any):
         )
     ax2.set_xlabel("tracking noise (deg per joint)")
     ax2.set_ylabel("NRMSE (deg)")
-    ax2.set_title("teaching and reproduction with tracking noise", fontsize=9)
-    ax2.legend(fontsize=7, frameon=False)
+    ax2.set_title("teaching and reproduction\nwith tracking noise", fontsize=7.5)
     ax2.grid(alpha=0.3)
     return fig
 
@@ -359,7 +450,7 @@ def e6_training(result: Any):
     """E6: NRMSE and share of reproduced eights against each training parameter."""
     rows = summary.e6_training_rows(result.tables)
     params = list(dict.fromkeys(r["parameter"] for r in rows))
-    fig = _figure((2.6 * max(1, len(params)), 3.0))
+    fig = _figure((min(7.2, 1.8 * max(1, len(params))), 2.7))
     axes = np.atleast_1d(fig.subplots(1, len(params), squeeze=False)[0])
     for ax, name in zip(axes, params, strict=True):
         rs = [r for r in rows if r["parameter"] == name]
@@ -377,14 +468,14 @@ def e6_training(result: Any):
         ax.set_yscale("log")
         _log_ticks(ax, x, "x")
         _log_ticks(ax, None, "y")
-        ax.set_xlabel(name + " (dashed: paper)", fontsize=8)
-        ax.tick_params(labelsize=7)
+        ax.set_xlabel(name + " (dashed: paper)", fontsize=7)
+        ax.tick_params(labelsize=6.5)
         ax.grid(alpha=0.3, which="both")
         tw = ax.twinx()
         tw.plot(x, [r["whole_eight_pct"] for r in rs], "s:", color="0.3", ms=3)
         tw.set_ylim(-3, 103)
-        tw.tick_params(labelsize=7)
+        tw.tick_params(labelsize=6.5)
         if name == params[-1]:
-            tw.set_ylabel("whole eight (%), squares", fontsize=8)
-    axes[0].set_ylabel("NRMSE of the setpoints (deg)", fontsize=8)
+            tw.set_ylabel("whole eight (%), squares", fontsize=7)
+    axes[0].set_ylabel("NRMSE of the setpoints (deg)", fontsize=7)
     return fig

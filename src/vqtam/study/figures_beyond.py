@@ -28,7 +28,7 @@ def e8_figure(records: list[dict[str, Any]]):
 
     @_styled
     def draw():
-        fig = _figure((10.0, 3.6))
+        fig = _figure((7.2, 3.0))
         ax, ax2 = fig.subplots(1, 2)
         stretches = sorted({r["stretch"] for r in records})
         for i, L in enumerate(stretches):
@@ -47,7 +47,7 @@ def e8_figure(records: list[dict[str, Any]]):
         ax.set_ylabel("runs in the trajectory's order (%)")
         ax.set_xticks(range(1, max(r["memory"] for r in records) + 1))
         ax.set_ylim(-5, 105)
-        ax.set_title("closed loop, two periods", fontsize=10)
+        ax.set_title("closed loop, two periods", fontsize=8)
         ax.legend(fontsize=7, frameon=False, loc="lower right")
         ax.grid(alpha=0.3)
         rng = np.random.default_rng(0)
@@ -89,7 +89,7 @@ def e8_figure(records: list[dict[str, Any]]):
         ax2.set_ylim(0.5, max(stretches) + 3)
         ax2.set_xlabel("states in the repeated stretch, L")
         ax2.set_ylabel("smallest memory that reproduces")
-        ax2.set_title("each geometry and seed (jittered)", fontsize=10)
+        ax2.set_title("each geometry and seed (jittered)", fontsize=8)
         ax2.legend(fontsize=7, frameon=False, loc="upper left")
         ax2.grid(alpha=0.3)
         return fig
@@ -105,7 +105,7 @@ def e9_figure(records: list[dict[str, Any]], rule_max_deg: float | None = None):
 
     @_styled
     def draw():
-        fig = _figure((10.0, 3.8))
+        fig = _figure((7.2, 3.2))
         ax, ax2 = fig.subplots(1, 2)
         deltas = numbers["perturbations_deg"]
         pos = np.arange(len(deltas), dtype=float)
@@ -160,10 +160,10 @@ def e9_figure(records: list[dict[str, Any]], rule_max_deg: float | None = None):
         title = "a whole lap in order within the run"
         if rule_max_deg is not None:
             title += f" (shaded: judged, <= {rule_max_deg:g} deg)"
-        ax.set_title(title, fontsize=10)
+        ax.set_title(title, fontsize=8)
         ax.legend(fontsize=7, frameon=False, loc="upper center", ncol=2)
         ax2.set_ylabel("setpoints before the lap starts")
-        ax2.set_title("steps to return (median, min-max)", fontsize=10)
+        ax2.set_title("steps to return (median, min-max)", fontsize=8)
         ax2.legend(fontsize=7, frameon=False, loc="upper left")
         return fig
 

@@ -10,25 +10,16 @@ from typing import Any
 import numpy as np
 
 from . import summary
-from .figure_style import _METHOD_COLORS, _band, _figure, _pooled, _styled
+from .figure_style import _METHOD_COLORS, _band, _figure, _log_ticks, _pooled, _sqrt_axis, _styled
 from .stats import mean_ci
 
 __all__ = ["e3_readings", "e4_sigma0"]
 
 _READING_TITLES = {
-    "E3": "closed loop, fresh noise each step (headline)",
-    "E3_one_step": "open-loop one-step (recorded windows)",
-    "E3_delay_line": "closed loop, sensor noise kept in the delay line",
+    "E3": "closed loop, fresh noise\neach step (headline)",
+    "E3_one_step": "open-loop one-step\n(recorded windows)",
+    "E3_delay_line": "closed loop, sensor noise\nkept in the delay line",
 }
-
-
-def _sqrt_axis(ax, levels, spacing_deg: float, judged_deg2: float) -> None:
-    """Square-root variance axis (0-100 deg^2 visible); each tick also gives std / spacing."""
-    ax.set_xscale("function", functions=(np.sqrt, np.square))
-    ax.set_xticks(levels)
-    ax.set_xticklabels([f"{v:g}\n{np.sqrt(v) / spacing_deg:.2f}" for v in levels], fontsize=7)
-    ax.set_xlim(0, max(levels) * 1.02)
-    ax.axvline(judged_deg2, color="0.4", ls="--", lw=0.8)
 
 
 @_styled
@@ -40,7 +31,7 @@ def e3_readings(result: Any):
     tables = [k for k in _READING_TITLES if result.tables.get(k)]
     spacing = smallest_spacing_deg()
     judged = (NOISE_SPACING_FRACTION * spacing) ** 2
-    fig = _figure((4.2 * len(tables), 3.6))
+    fig = _figure((min(7.2, 2.4 * len(tables) + 0.3), 3.0))
     axes = np.atleast_1d(fig.subplots(1, len(tables), sharey=True))
     for ax, table in zip(axes, tables, strict=True):
         rows = _pooled(summary.e3_rows(result.tables, table))
@@ -56,12 +47,13 @@ def e3_readings(result: Any):
                     color,
                     method,
                 )
-        _sqrt_axis(ax, levels, spacing, judged)
-        ax.set_title(_READING_TITLES[table], fontsize=9)
-        ax.set_xlabel("variance sigma^2 (deg^2, sqrt scale)\nnoise std / smallest state spacing")
+        _sqrt_axis(ax, levels, lambda v: f"{np.sqrt(v) / spacing:.2f}")
+        ax.axvline(judged, color="0.4", ls="--", lw=0.8)
+        ax.set_title(_READING_TITLES[table], fontsize=7.5)
+        ax.set_xlabel("variance sigma^2 (deg^2, sqrt axis)\n2nd line: std / state spacing")
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("NRMSE of the setpoints (deg)")
-    axes[0].legend(fontsize=8, frameon=False, loc="upper left")
+    axes[0].legend(frameon=False, loc="upper left")
     return fig
 
 
@@ -70,7 +62,7 @@ def e4_sigma0(result: Any):
     """E4: bubble (radius 25) against the Gaussian at each sigma0, closed loop and one-step."""
     e4 = result.tables["E4"]
     other = result.tables.get("E4_sigma0") or []
-    fig = _figure((9.0, 3.4))
+    fig = _figure((7.2, 3.0))
     axes = fig.subplots(1, 2, sharey=True)
     series = [("bubble, radius 25", [r for r in e4 if r["neighborhood"] == "bubble"], "#1f77b4")]
     series.append(
@@ -98,9 +90,10 @@ def e4_sigma0(result: Any):
                 label,
                 log_x=True,
             )
-        ax.set_title(title, fontsize=9)
+        ax.set_title(title)
         ax.set_xlabel("training epochs")
+        _log_ticks(ax, [r["epochs"] for r in e4])
         ax.grid(alpha=0.3, which="both")
     axes[0].set_ylabel("NRMSE (deg)")
-    axes[1].legend(fontsize=7, frameon=False)
+    axes[1].legend(frameon=False)
     return fig

@@ -71,54 +71,66 @@ FIGURES: dict[str, tuple[Any, dict, str, int]] = {
     "e1_paths": (
         F.e1_paths,
         {},
-        "Fig. 3 as paths: memory 2 (top) reproduces every eight, "
-        "memory 1 (bottom) does not (seed 0).",
-        85,
+        "Fig. 3 as paths: memory 2 (left) reproduces every eight, memory 1 (right) does not "
+        "(seed 0; numbers: the desired states, and the reproduction's steps where a number "
+        "has room, so a place visited again keeps the step of its first visit).",
+        figure_style.DPI,
     ),
     "e1_states_m2": (
         F.e1_states,
         {"memory": 2},
         "Fig. 3a: {eight}, memory 2, states 0-8 in the closed loop.",
-        80,
+        figure_style.DPI,
     ),
     "e1_states_m1": (
         F.e1_states,
         {"memory": 1},
         "Fig. 3b: {eight}, memory 1, states 0-8 in the closed loop.",
-        80,
+        figure_style.DPI,
     ),
-    "e2_memory": (F.e2_memory, {}, "Fig. 4a: NRMSE against the memory order.", 90),
+    "e2_memory": (F.e2_memory, {}, "Fig. 4a: NRMSE against the memory order.", figure_style.DPI),
     "e3_noise": (
         F.e3_noise,
         {},
         "Fig. 4b: NRMSE against the variance of the input noise "
-        "(deg^2), three methods on paired noise.",
-        90,
+        "(deg^2, square-root axis), three methods on paired noise.",
+        figure_style.DPI,
     ),
     "e3_readings": (
         FR.e3_readings,
         {},
-        "E3's three readings on the same draws, square-root variance axis (top: noise std as a "
-        "fraction of the smallest distance between states; dashed: the edge of C3's judged "
-        "range).",
-        90,
+        "E3's three readings on the same draws, square-root variance axis (tick labels: the "
+        "variance in deg^2, and on their second line the noise std as a fraction of the "
+        "smallest distance between states; unlabelled ticks: the grid's other variances; "
+        "dashed: the edge of C3's judged range).",
+        figure_style.DPI,
     ),
-    "e4_epochs": (F.e4_epochs, {}, "Fig. 5a: NRMSE against training epochs.", 90),
+    "e4_epochs": (F.e4_epochs, {}, "Fig. 5a: NRMSE against training epochs.", figure_style.DPI),
     "e4_sigma0": (
         FR.e4_sigma0,
         {},
         "E4 by the Gaussian's width convention: the bubble (radius 25) against the Gaussian at "
         "sigma0 25, 12.5 and 8; closed loop and one-step.",
-        90,
+        figure_style.DPI,
     ),
-    "e5_base_joint": (F.e5_base_joint, {}, "Fig. 5b: retrieved vs desired base-joint angle.", 80),
-    "e6_robot": (F.e6_robot, {}, "E6: dynamic-PUMA conditions and tracking noise.", 90),
+    "e5_base_joint": (
+        F.e5_base_joint,
+        {},
+        "Fig. 5b: retrieved vs desired base-joint angle.",
+        figure_style.DPI,
+    ),
+    "e6_robot": (
+        F.e6_robot,
+        {},
+        "E6: dynamic-PUMA conditions and tracking noise.",
+        figure_style.DPI,
+    ),
     "e6_training": (
         F.e6_training,
         {},
         "E6: training parameters one at a time (lines: NRMSE; "
         "squares: share of runs reproducing the whole eight).",
-        90,
+        figure_style.DPI,
     ),
     "e8_stretch": (
         e8_stretch.figure_from_result,
@@ -126,14 +138,14 @@ FIGURES: dict[str, tuple[Any, dict, str, int]] = {
         "E8: runs in order against memory per stretch length L (left; VQTAM solid, look-up "
         "table dotted, on top of each other where equal) and the smallest memory against L "
         "with the prediction L + 1 (right).",
-        90,
+        figure_style.DPI,
     ),
     "e9_recovery": (
         e9_recovery.figure_from_result,
         {},
         "E9: runs back on the eight from a perturbed start (left, bars; dots: at the state an "
         "undisturbed start would be at) and the setpoints it took (right).",
-        90,
+        figure_style.DPI,
     ),
 }
 
