@@ -209,3 +209,20 @@ def test_headings_in_text_are_larger_than_the_body():
     assert set(sizes) >= {"h1", "h2", "h3", "h4"}
     assert all(float(v) >= 1.0 for v in sizes.values())
     assert "<h3>" in markdown_to_html("# A claim")
+
+
+def test_every_table_scrolls_sideways_and_may_use_the_margin_of_a_wide_window(tmp_path):
+    """A table wider than the text column (the study's pooled tables: about 1,230 px) reaches
+    into the page's margin and, past it, scrolls inside its own box instead of being cut."""
+    from vqtam.report.render import _CSS
+
+    wide = Table("wide", [{f"column number {k}": 1.0 + k for k in range(30)}], caption="wide")
+    out = write_report(tmp_path / "r", "T", [Section("S", "", [wide, _sections()[1].items[0]])])
+    page = (out / "report.html").read_text(encoding="utf-8")
+    assert page.count("<table>") == 2
+    assert page.count('<div class="table-wrap"><table>') == 2  # every table is wrapped
+    rule = re.search(r"\.table-wrap\{([^}]*)\}", _CSS).group(1)
+    assert "overflow-x:auto" in rule and "width:max-content" in rule
+    # in a 1,400 px window the box may be (1400 - 1152) / 2 - 32 = 92 px wider than the column
+    assert "max-width:calc(100% + max(0px, (100vw - 72rem) / 2 - 2rem))" in rule
+    assert "max-width:72rem" in _CSS

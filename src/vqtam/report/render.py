@@ -117,7 +117,9 @@ figure{margin:1.5rem 0}figure img{max-width:100%;height:auto;border:1px solid #e
 figcaption{color:#444;font-size:.92rem;margin-top:.3rem}
 code,pre{font-family:ui-monospace,SFMono-Regular,Menlo,Consolas,monospace;font-size:.9em;
 background:#f5f5f7;border-radius:3px}code{padding:.05rem .25rem}pre{padding:.7rem;overflow:auto}
-.table-wrap{overflow-x:auto;max-width:100%}td{max-width:34rem;overflow-wrap:break-word}
+.table-wrap{overflow-x:auto;width:max-content;
+max-width:calc(100% + max(0px, (100vw - 72rem) / 2 - 2rem))}
+td{max-width:34rem;overflow-wrap:break-word}
 details .table-wrap{max-height:36rem;overflow-y:auto}details th{position:sticky;top:0}
 """
 

@@ -29,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from .budget import Laps
 from .protocol import (
     METHODS,
     InputNoise,
@@ -119,6 +120,7 @@ def kinematic_unit(settings: StudySettings, eight_index: int, seed: int) -> dict
     from ..robot import figure_eights
 
     with single_threaded_numba():
+        laps = Laps()
         eight = figure_eights()[eight_index]
         seeds = unit_seeds(settings.base_seed, eight_index, seed)
         tol = order_tolerance(eight)
@@ -149,6 +151,7 @@ def kinematic_unit(settings: StudySettings, eight_index: int, seed: int) -> dict
                     "setpoints": log.setpoints.copy(),
                     "ee": log.ee_positions.copy(),
                 }
+        laps.lap("E1/E2 memory")
         if settings.each_pass:  # the crossing recorded at each pass (paired teaching)
             taught_p = teach_eight(eight, settings.tracking_std_deg, seeds.teach, "each pass")
             for memory in settings.each_pass_memories or settings.memories:
@@ -160,6 +163,8 @@ def kinematic_unit(settings: StudySettings, eight_index: int, seed: int) -> dict
             paper_model = _fit(taught, params, seeds.train)
             paper_fit_s = time.perf_counter() - t0
             paper_log, _ = run(paper_model)
+
+        laps.lap("E1/E2 memory, crossing at each pass")
 
         # E3: input noise, three methods, paired noise ----------------------------------
         models = {"VQTAM": paper_model}
@@ -193,6 +198,8 @@ def kinematic_unit(settings: StudySettings, eight_index: int, seed: int) -> dict
                     _, m = run(SensorNoise(model, std, seeds.noise))
                 out["E3_delay_line"].append({**rec, **m})
 
+        laps.lap("E3 noise (three readings)")
+
         # E4 / E5: epochs and neighbourhood ---------------------------------------------
         pairs = n_training_pairs(taught, params["memory"])
         for nbh in ("gaussian", "bubble"):
@@ -219,6 +226,8 @@ def kinematic_unit(settings: StudySettings, eight_index: int, seed: int) -> dict
                             }
                         )
 
+        laps.lap("E4/E5 epochs")
+
         # E4: the Gaussian's width convention (sigma0 against the bubble's radius) -------
         for sigma0 in settings.gaussian_sigma0s:
             for epochs in settings.gaussian_sigma0_epochs:
@@ -237,6 +246,8 @@ def kinematic_unit(settings: StudySettings, eight_index: int, seed: int) -> dict
                         "nrmse_one_step": one,
                     }
                 )
+
+        laps.lap("E4 Gaussian widths")
 
         # E6: training parameters one at a time, and tracking noise ------------------------
         paper_metrics = measure(paper_log, eight, taught, tol)
@@ -289,6 +300,8 @@ def kinematic_unit(settings: StudySettings, eight_index: int, seed: int) -> dict
                         "n_training_parameters": int(type(model).n_training_parameters),
                     }
                 )
+        laps.lap("E6 training and tracking, E7")
+        out["budget"] = laps.records({"trial": f"kinematic {eight.name} seed {seed}"})
     return out
 
 
@@ -312,6 +325,7 @@ def dynamic_unit(settings: StudySettings, eight_index: int, seed: int) -> dict[s
     from ..robot import figure_eights, make_plant
 
     with single_threaded_numba():
+        laps = Laps()
         eight = figure_eights()[eight_index]
         seeds = unit_seeds(settings.base_seed, eight_index, seed)
         tol = order_tolerance(eight)
@@ -348,4 +362,6 @@ def dynamic_unit(settings: StudySettings, eight_index: int, seed: int) -> dict[s
                         **measure(log, eight, taught, tol),
                     }
                 )
+        laps.lap("E6 dynamic PUMA")
+        out["budget"] = laps.records({"trial": f"dynamic {eight.name} seed {seed}"})
     return out

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..report import Section
-from . import e8_stretch, e9_recovery, summary
+from . import budget, e8_stretch, e9_recovery, summary
 from .protocol import ORDER_TOLERANCE_FRACTION
 from .report_tables import Context, raw_tables, table
 
@@ -246,6 +246,7 @@ def settings(ctx: Context) -> Section:
     settings_rows = [{"setting": k, "value": str(v)} for k, v in s.describe().items()]
     version_rows = [{"package": k, "version": v} for k, v in result.versions.items()]
     time_rows = [{"part": k, "seconds": v} for k, v in timings.items()]
+    budget_rows = budget.summarize(result.tables.get("budget") or [])
     return Section(
         "Settings, software, seeds and how to rerun",
         f"Rerun this report with\n\n```\n{command}\n```\n\n"
@@ -255,6 +256,13 @@ def settings(ctx: Context) -> Section:
         "serially, with joblib or on a Dask cluster. Per-run records: `tables/runs_*.csv`.",
         [
             table("timings", time_rows, caption="Wall time of this run (seconds)"),
+            table(
+                "budget",
+                budget_rows,
+                caption="Where the trials' time went, per experiment (CPU and wall seconds "
+                "summed over the trials, which run in parallel; numba's first-call "
+                "compilation on its own row)",
+            ),
             table("settings", settings_rows, caption="Settings"),
             table("versions", version_rows, caption="Software"),
             *raw_tables(result),

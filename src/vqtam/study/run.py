@@ -14,8 +14,9 @@ import time
 from dataclasses import dataclass, field
 
 from .._validation import check_int
-from . import e8_stretch, e9_recovery
+from . import budget, e8_stretch, e9_recovery
 from .experiments import UNIT_TABLES, dynamic_unit, kinematic_unit
+from .precompile import GROUPS, compile_group
 from .settings import StudySettings
 from .sweep import Task, run_trials
 
@@ -99,7 +100,11 @@ def build_tasks(settings: StudySettings) -> list[Task]:
                     f"kinematic {name} seed {seed}",
                 )
             )
-    tasks += e8_stretch.study_tasks(settings) + e9_recovery.study_tasks(settings)
+    for name, extra in (
+        ("E8 stretch", e8_stretch.study_tasks(settings)),
+        ("E9 recovery", e9_recovery.study_tasks(settings)),
+    ):
+        tasks += [Task(budget.timed(name, t.fn), t.kwargs, t.label) for t in extra]
     return tasks
 
 
@@ -171,7 +176,17 @@ def run_study(
 
         bar = tqdm(total=len(tasks), desc="paper study", unit="trial", file=sys.stderr)
     t0 = time.perf_counter()
+    warm: list = []
     try:
+        if n_jobs != 1 and dask_scheduler is None:
+            # compile the kernels once, one group per worker, before any trial needs them
+            warm = run_trials(
+                [
+                    Task(budget.timed("kernels first", compile_group), {"name": g}, g)
+                    for g in GROUPS
+                ],
+                n_jobs=n_jobs,
+            )
         results = run_trials(
             tasks,
             n_jobs=n_jobs,
@@ -183,9 +198,11 @@ def run_study(
             bar.close()
     compute_s = time.perf_counter() - t0
     tables: dict[str, list[dict]] = {
-        k: [] for k in (*UNIT_TABLES, "E6_robot", "settle_check", "E8", "E9")
+        k: [] for k in (*UNIT_TABLES, "E6_robot", "settle_check", "E8", "E9", "budget")
     }
     traces: dict[str, dict] = {}
+    for res in warm:
+        tables["budget"].extend(res["budget"])
     for task, res in zip(tasks, results, strict=True):
         for key, value in res.items():
             if key == "traces":
