@@ -20,8 +20,8 @@ def test_2d_figures(tiny_study, name):
 
 def test_e1_figures_show_memory_1_and_2(tiny_study):
     fig = figures.e1_paths(tiny_study)
-    assert len(fig.axes) == 8  # 2 memories x 4 eights
-    assert "memory 1" in fig.axes[4].get_title() and "memory 2" in fig.axes[0].get_title()
+    assert len(fig.axes) == 8  # 4 eights (rows) x 2 memories (columns)
+    assert "memory 1" in fig.axes[1].get_title() and "memory 2" in fig.axes[0].get_title()
     states = figures.e1_states(tiny_study, 1)
     assert len(states.axes) == 9  # the start and 8 steps, as the paper's Fig. 3
 
@@ -48,6 +48,9 @@ def test_a_joint_that_does_not_move_is_marked_not_plotted_as_signal(tiny_study):
 
 
 def test_fig3_panels_are_large_enough_to_see_the_arm(tiny_study):
+    from vqtam.study.figure_style import DPI
+
     fig = figures.e1_states(tiny_study, 2)
-    width_px = fig.axes[0].get_position().width * fig.get_figwidth() * 110  # the report's dpi
-    assert width_px >= 250
+    width_in = fig.axes[0].get_position().width * fig.get_figwidth()
+    assert width_in >= 1.6  # printed, three panels across a 7.2 in page
+    assert width_in * DPI >= 240  # in the report, shown 1:1

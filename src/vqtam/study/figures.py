@@ -194,7 +194,7 @@ def e1_states(result: Any, memory: int, eight: str | None = None, n_states: int 
         joints,
         desired=eights[name],
         ncols=3,
-        panel_size=2.3,
+        panel_size=2.4,
         title=f"{name}, memory {memory}: states 0-{len(joints) - 1} of the closed-loop "
         "reproduction\n(measured joints; open circle: end-effector; dashed: the desired eight)",
     )
@@ -372,7 +372,7 @@ def e5_base_joint(result: Any):
                 ax.text(
                     0.5,
                     0.82,
-                    "the base joint does\nnot move on this eight\n(desired 0 deg)",
+                    "the base joint\ndoes not move on\nthis eight (desired 0 deg)",
                     transform=ax.transAxes,
                     ha="center",
                     va="top",
