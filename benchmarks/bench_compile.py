@@ -12,6 +12,14 @@ repository root::
     PYTHONPATH=src python benchmarks/bench_compile.py      # about 20 s on a quiet machine
     PYTHONPATH=src python benchmarks/bench_compile.py --baseline /tmp/main/src
 
+``--study`` instead measures the paper study's kernels: each group of
+:data:`vqtam.study.precompile.GROUPS` in its own fresh process on its own empty cache (as the
+two workers of a first ``vqtam paper`` run them), CPU seconds per kernel from numba's
+``numba:compile`` events (exclusive of the kernels compiled inside it), then the groups once
+more on the cache they wrote::
+
+    PYTHONPATH=src python benchmarks/bench_compile.py --study
+
 ``--baseline SRC`` also measures another source tree (e.g. ``git archive main src | tar -x
 -C /tmp/main``) cold, in the same minute (baseline and this tree alternate, each with its own
 empty cache), and prints both CPU columns.
@@ -68,6 +76,59 @@ print(json.dumps({"times": out, "multi": multi}))
 """
 
 
+_STUDY_PROBE = r"""
+import json, sys, time
+from numba.core import event
+cpu, stack = {}, []
+class Listener(event.Listener):
+    def on_start(self, ev):
+        stack.append(time.process_time())
+    def on_end(self, ev):
+        t0 = stack.pop()
+        dt = time.process_time() - t0
+        d = ev.data["dispatcher"]
+        name = f"{d.py_func.__module__}.{d.py_func.__name__}"
+        cpu[name] = cpu.get(name, 0.0) + dt
+        for i in range(len(stack)):  # exclusive: the caller's time without this kernel's
+            stack[i] += dt
+event.register("numba:compile", Listener())
+from vqtam.study.precompile import compile_group
+t0 = time.process_time()
+compile_group(sys.argv[1])
+print(json.dumps({"group": time.process_time() - t0, "kernels": cpu}))
+"""
+
+
+def _study(groups) -> int:
+    rows, totals = [], {}
+    with tempfile.TemporaryDirectory(prefix="vqtam-numba-study-") as root:
+        for group in groups:
+            cache = os.path.join(root, group)
+            env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+            runs = []
+            for _ in range(2):  # cold, then warm on the cache the cold run wrote
+                done = subprocess.run(
+                    [sys.executable, "-c", _STUDY_PROBE, group],
+                    env=env,
+                    check=True,
+                    capture_output=True,
+                    text=True,
+                )
+                runs.append(json.loads(done.stdout.strip().splitlines()[-1]))
+            totals[group] = (runs[0]["group"], runs[1]["group"])
+            for name, sec in sorted(runs[0]["kernels"].items(), key=lambda kv: -kv[1]):
+                rows.append((group, name, sec))
+    print("| group | kernel | compile CPU (cold) |")
+    print("|---|---|---|")
+    for group, name, sec in rows:
+        print(f"| {group} | {name} | {sec:.2f} s |")
+    print()
+    for group, (cold, warm) in totals.items():
+        print(f"group {group}: {cold:.2f} s CPU cold, {warm:.2f} s warm (imports excluded)")
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs")
+    return 0
+
+
 def _run(cache_dir: str, src: str | None = None) -> dict:
     env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir)
     if src is not None:
@@ -81,7 +142,14 @@ def _run(cache_dir: str, src: str | None = None) -> dict:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--baseline", metavar="SRC", help="another source tree, measured cold")
+    parser.add_argument(
+        "--study", action="store_true", help="the paper study's kernel groups, per kernel"
+    )
     args = parser.parse_args(argv)
+    if args.study:
+        from vqtam.study.precompile import GROUPS
+
+        return _study(GROUPS)
     base = None
     with tempfile.TemporaryDirectory(prefix="vqtam-numba-cache-") as cache:
         if args.baseline:
