@@ -59,8 +59,10 @@ def test_summary_sums_over_trials_shares_add_up_and_compilation_comes_last():
     assert budget.summarize([]) == []
 
 
-def test_the_study_times_every_experiment_and_the_report_shows_the_shares(tiny_study, tmp_path):
-    from vqtam.study import write_study_report
+def test_the_study_times_every_experiment_and_the_report_shows_the_shares(tiny_study):
+    from vqtam.report import Table
+    from vqtam.study import report_beyond
+    from vqtam.study.report_tables import Context
 
     names = {r["experiment"] for r in tiny_study.tables["budget"]}
     assert {
@@ -74,9 +76,12 @@ def test_the_study_times_every_experiment_and_the_report_shows_the_shares(tiny_s
         "E8 stretch",
         "E9 recovery",
     } <= names
-    path, _, _ = write_study_report(tmp_path / "r", tiny_study)
-    page = (path / "report.html").read_text(encoding="utf-8")
-    assert "Where the trials" in page and (path / "tables" / "budget.csv").exists()
+    sec = report_beyond.settings(Context(tiny_study, [], {}))
+    (shown,) = [t for t in sec.items if isinstance(t, Table) and t.name == "budget"]
+    assert "Where the trials' time went" in shown.caption
+    cols, rows = shown.normalised()
+    assert {"experiment", "cpu_s", "cpu_share_pct", "wall_s", "wall_share_pct"} <= set(cols)
+    assert len(rows) == len(names)
 
 
 def test_an_unknown_kernel_group_names_the_valid_ones():
