@@ -9,6 +9,7 @@ import pytest
 from vqtam.study import VERDICTS, StudySettings, evaluate_claims, run_study
 from vqtam.study.claims import (
     CLAIMS,
+    CHANCE_LEVEL,
     HALF_SHARE,
     RELIABLE,
     Case,
@@ -18,6 +19,9 @@ from vqtam.study.claims import (
     spec,
 )
 from vqtam.study.claims._core import evaluate
+from vqtam.study.claims.memory import binomial_above, chance_in_sequence, crossing_decisions
+from vqtam.study.claims.noise import judged_max_variance, noise_norm_deg
+from vqtam.study.claims.training import WIDTH_CONVENTIONS, c5_case
 
 IDS = ["C1", "C1p", "C2", "C2p", "C3", "C4", "C4b", "C5", "C6a", "C6b", "C7", "C8", "C9"]
 
@@ -106,12 +110,16 @@ def test_failure_modes_at_their_boundaries():
     assert failure_mode(random_lobes) == "all states, lobes at random"
 
 
-def _c1_numbers(n1=10, half=0, whole=0, m2=1.0):
+def _c1_numbers(n1=10, half=0, whole=0, m2=1.0, p0=1 / 16):
+    p = binomial_above(whole, n1, p0)
     return {
         "memory2_min_share": m2,
         "memory1_runs": n1,
         "memory1_half_runs": half,
         "memory1_whole_runs": whole,
+        "chance_in_sequence": p0,
+        "p_above_chance": p,
+        "memory1_above_chance": bool(n1 > 0 and p < CHANCE_LEVEL),
         "_main": "a blend at the crossing, then stalling",
     }
 
@@ -124,11 +132,28 @@ def _c1_numbers(n1=10, half=0, whole=0, m2=1.0):
         (_c1_numbers(half=10, m2=RELIABLE), "reproduced"),
         (_c1_numbers(half=10, m2=RELIABLE - 0.01), "partly"),
         (_c1_numbers(half=10, m2=0.49), "not reproduced"),
-        (_c1_numbers(half=9, whole=1), "not reproduced"),
+        (_c1_numbers(n1=10, half=5, whole=4), "not reproduced"),  # 4 of 10 >> 1 in 16
+        # one run in 80 in sequence, where a random lobe choice gives 5 in 80: chance
+        (_c1_numbers(n1=80, whole=1), "partly"),
+        (_c1_numbers(n1=80, whole=9), "partly"),  # p = 0.059 at chance 1/16
+        (_c1_numbers(n1=80, whole=10), "not reproduced"),  # p = 0.026
     ],
 )
 def test_c1_rule_at_its_boundaries(numbers, verdict):
     assert spec("C1").judge(numbers)[0] == verdict
+
+
+def test_c1_binomial_test_against_chance_at_its_level():
+    # 4 crossings in 16 setpoints (two laps from the crossing): chance 1/16
+    assert crossing_decisions(16) == 4 and chance_in_sequence(16) == 1 / 16
+    assert crossing_decisions(8) == 2 and crossing_decisions(17) == 5
+    assert binomial_above(0, 80, 1 / 16) == 1.0
+    # the smallest count that is significant at 5 % for 80 runs at chance 1/16 and 1/8
+    for p0, k_sig in ((1 / 16, 10), (1 / 8, 16)):
+        assert binomial_above(k_sig, 80, p0) < CHANCE_LEVEL <= binomial_above(k_sig - 1, 80, p0)
+    # the p-value is P(X >= k): k = 1 of n = 1 at p0 = 0.5 is 0.5
+    assert binomial_above(1, 1, 0.5) == pytest.approx(0.5)
+    assert "binomial test" in spec("C1").rule_text()
 
 
 def _set_memory1(result, **fields):
@@ -163,7 +188,7 @@ def test_c1_synthetic_blend_stall_is_partly_and_says_so(tiny_study):
 
 def test_c1_is_not_reproduced_when_memory_1_reproduces_the_eight(tiny_study):
     c = _by_id(_set_memory1(tiny_study, whole_eight=True, in_order=7, in_sequence=True))["C1"]
-    assert c.verdict == "not reproduced" and "8 of 8" in c.reading
+    assert c.verdict == "not reproduced" and "8 of 8" in c.reading and "binomial" in c.reading
     # all states in order but the lobes out of sequence: memory 1 still fails
     c = _by_id(_set_memory1(tiny_study, whole_eight=True, in_order=7, in_sequence=False))["C1"]
     assert c.verdict == "partly" and c.numbers["memory1_all_states_runs"] == 8
@@ -202,41 +227,75 @@ def test_c3_rule_at_its_boundaries():
 
 
 def test_c3_judges_against_the_state_spacing_not_the_grid_end(tiny_study):
-    """2 x noise-free within half the state spacing passes, whatever the last level does."""
+    """2 x noise-free within the judged range passes, whatever the levels beyond it do."""
     t = copy.copy(tiny_study)
     t.tables = dict(tiny_study.tables)
     rows = []
+    values = {0: 0.5, 10: 0.9, 20: 1.0, 25: 5.0, 900: 20.0}  # 20 deg^2: exactly 2 x
     for r in (r for r in tiny_study.tables["E3"] if r["variance_deg2"] == 0):
-        for v in (0, 25, 100, 900):
-            q = dict(r, variance_deg2=v)
-            # 0.5 deg, 1.0 deg (exactly 2 x) within the range, then far more
-            q["nrmse_setpoints"] = np.deg2rad(
-                {0: 0.5, 25: 1.0, 100: 1.0, 900: 20.0}[v] + 1e-3 * r["seed"]
-            )
-            rows.append(q)
+        for v, m in values.items():
+            rows.append(dict(r, variance_deg2=v, nrmse_setpoints=np.deg2rad(m + 1e-3 * r["seed"])))
     t.tables["E3"] = rows
     c3 = _by_id(t)["C3"]
-    assert c3.numbers["judged_max_variance_deg2"] > 100  # half of >= 22 deg, squared
+    # the noise norm over 6 joints, sigma sqrt(6), against half the 6-joint spacing (>= 22 deg):
+    # up to about 21 deg^2 per joint, so 25 deg^2 (noise norm 12.2 deg) is outside
+    assert 20 < c3.numbers["judged_max_variance_deg2"] < 25
+    assert c3.numbers["n_judged_levels"] == 3
     assert c3.verdict == "reproduced", c3.measured
 
     def too_high(q):
-        if q["variance_deg2"] == 100:
+        if q["variance_deg2"] == 20:
             q["nrmse_setpoints"] = np.deg2rad(1.01 + 1e-3 * q["seed"])
         return q
 
     assert _by_id(_edit(t, "E3", too_high))["C3"].verdict == "partly"
 
 
+def test_c3_compares_noise_and_spacing_in_the_same_units():
+    # a per-joint variance v gives a 6-joint noise norm sqrt(6 v)
+    assert noise_norm_deg(100.0) == pytest.approx(np.sqrt(600.0))
+    spacing = 22.4
+    limit = judged_max_variance(spacing)
+    assert noise_norm_deg(limit) == pytest.approx(0.5 * spacing)
+    assert limit == pytest.approx((0.5 * spacing) ** 2 / 6)
+
+
 # ------------------------------------------------------------------ C4 / C4b
-def test_c4_rule_at_its_boundaries():
-    judge = spec("C4").judge
-    n = {"vqtam_tolerance_deg2": 25, "other_tolerance_deg2": 25}
-    f = {"grid_mean_lower": False, "grid_mean_higher": False, "not_testable": False}
-    assert judge({**n, **f})[0] == "not reproduced"
-    assert judge({**n, **f, "grid_mean_lower": True})[0] == "partly"
-    assert judge({**n, **f, "vqtam_tolerance_deg2": 26})[0] == "reproduced"
-    assert judge({**n, **f, "vqtam_tolerance_deg2": 26, "grid_mean_higher": True})[0] == "partly"
-    assert judge({**n, **f, "vqtam_tolerance_deg2": 24})[0] == "not reproduced"
+MIRROR = {"reproduced": "not reproduced", "not reproduced": "reproduced", "partly": "partly"}
+
+
+def _c4(tol_sign, nrmse_sign):
+    return {
+        "vqtam_tolerance_deg2": 25 + tol_sign,
+        "other_tolerance_deg2": 25,
+        "grid_mean_lower": nrmse_sign > 0,
+        "grid_mean_higher": nrmse_sign < 0,
+        "not_testable": False,
+    }
+
+
+@pytest.mark.parametrize("cid", ["C4", "C4b"])
+def test_c4_rule_at_its_boundaries(cid):
+    judge = spec(cid).judge
+    assert judge(_c4(0, 0))[0] == "not reproduced"  # no difference either way
+    assert judge(_c4(0, +1))[0] == "reproduced"  # lower NRMSE, equal tolerance
+    assert judge(_c4(+1, 0))[0] == "reproduced"
+    assert judge(_c4(+1, +1))[0] == "reproduced"
+    assert judge(_c4(+1, -1))[0] == "partly"  # higher tolerance, higher NRMSE
+    assert judge(_c4(-1, +1))[0] == "partly"  # lower tolerance, lower NRMSE (C4b's case)
+    assert judge(_c4(-1, 0))[0] == "not reproduced"
+
+
+@pytest.mark.parametrize("cid", ["C4", "C4b"])
+@pytest.mark.parametrize("tol", [-1, 0, 1])
+@pytest.mark.parametrize("nr", [-1, 0, 1])
+def test_c4_rule_is_symmetric_in_the_two_methods(cid, tol, nr):
+    judge = spec(cid).judge
+    here, mirrored = judge(_c4(tol, nr))[0], judge(_c4(-tol, -nr))[0]
+    if tol == nr == 0:
+        assert here == mirrored == "not reproduced"
+    else:
+        assert mirrored == MIRROR[here], (tol, nr, here, mirrored)
 
 
 def test_c4b_and_c7_are_not_testable_when_the_cth_baseline_says_so(tiny_study, monkeypatch):
@@ -279,9 +338,33 @@ def test_c5_rule_at_its_boundaries():
     judge = spec("C5").judge
     assert judge({"n_judged": 3, "n_lower": 3, "n_higher": 0})[0] == "reproduced"
     assert judge({"n_judged": 3, "n_lower": 2, "n_higher": 0})[0] == "partly"
-    assert judge({"n_judged": 3, "n_lower": 2, "n_higher": 1})[0] == "not reproduced"
+    assert judge({"n_judged": 3, "n_lower": 2, "n_higher": 1})[0] == "partly"  # mixed
+    assert judge({"n_judged": 3, "n_lower": 1, "n_higher": 2})[0] == "partly"  # its mirror
+    assert judge({"n_judged": 3, "n_lower": 0, "n_higher": 3})[0] == "not reproduced"
     assert judge({"n_judged": 3, "n_lower": 0, "n_higher": 0})[0] == "not reproduced"
     assert judge({"n_judged": 0, "n_lower": 0, "n_higher": 0})[0] == "not tested"
+
+
+@pytest.mark.parametrize("n_judged", [1, 2, 3, 5])
+def test_c5_rule_is_symmetric_in_the_two_neighbourhoods(n_judged):
+    judge = spec("C5").judge
+    for lo in range(n_judged + 1):
+        for hi in range(n_judged + 1 - lo):
+            here = judge({"n_judged": n_judged, "n_lower": lo, "n_higher": hi})[0]
+            there = judge({"n_judged": n_judged, "n_lower": hi, "n_higher": lo})[0]
+            assert here == c5_case(lo, hi, n_judged)
+            if lo == hi == 0:
+                assert here == there == "not reproduced"
+            else:
+                assert there == MIRROR[here], (lo, hi, here, there)
+
+
+def test_c5_width_conventions():
+    assert WIDTH_CONVENTIONS["matched radius"] == 25.0
+    assert WIDTH_CONVENTIONS["half-width"] == 12.5
+    # a uniform over +/- 25 has the variance of a Gaussian of width 25 / sqrt(3)
+    assert WIDTH_CONVENTIONS["matched variance"] == pytest.approx(25 / np.sqrt(3), abs=0.005)
+    assert set(WIDTH_CONVENTIONS.values()) <= {25.0, *StudySettings.default().gaussian_sigma0s}
 
 
 def test_c5_judges_only_epoch_counts_at_which_a_map_has_learned(tiny_study):

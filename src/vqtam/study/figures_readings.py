@@ -23,10 +23,14 @@ _READING_TITLES = {
 
 
 def _sqrt_axis(ax, levels, spacing_deg: float, judged_deg2: float) -> None:
-    """Square-root variance axis (0-100 deg^2 visible); each tick also gives std / spacing."""
+    """Square-root variance axis; each tick also gives the 6-joint noise norm / spacing."""
+    from .claims.noise import noise_norm_deg
+
     ax.set_xscale("function", functions=(np.sqrt, np.square))
     ax.set_xticks(levels)
-    ax.set_xticklabels([f"{v:g}\n{np.sqrt(v) / spacing_deg:.2f}" for v in levels], fontsize=7)
+    ax.set_xticklabels(
+        [f"{v:g}\n{noise_norm_deg(v) / spacing_deg:.2f}" for v in levels], fontsize=7
+    )
     ax.set_xlim(0, max(levels) * 1.02)
     ax.axvline(judged_deg2, color="0.4", ls="--", lw=0.8)
 
@@ -35,11 +39,11 @@ def _sqrt_axis(ax, levels, spacing_deg: float, judged_deg2: float) -> None:
 def e3_readings(result: Any):
     """E3: NRMSE against the variance for each reading, three methods, same draws."""
     from .claims.common import smallest_spacing_deg
-    from .claims.noise import NOISE_SPACING_FRACTION
+    from .claims.noise import judged_max_variance
 
     tables = [k for k in _READING_TITLES if result.tables.get(k)]
     spacing = smallest_spacing_deg()
-    judged = (NOISE_SPACING_FRACTION * spacing) ** 2
+    judged = judged_max_variance(spacing)
     fig = _figure((4.2 * len(tables), 3.6))
     axes = np.atleast_1d(fig.subplots(1, len(tables), sharey=True))
     for ax, table in zip(axes, tables, strict=True):
@@ -58,7 +62,9 @@ def e3_readings(result: Any):
                 )
         _sqrt_axis(ax, levels, spacing, judged)
         ax.set_title(_READING_TITLES[table], fontsize=9)
-        ax.set_xlabel("variance sigma^2 (deg^2, sqrt scale)\nnoise std / smallest state spacing")
+        ax.set_xlabel(
+            "variance sigma^2 (deg^2, sqrt scale)\nnoise norm sigma sqrt(6) / smallest state spacing"
+        )
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("NRMSE of the setpoints (deg)")
     axes[0].legend(fontsize=8, frameon=False, loc="upper left")

@@ -98,9 +98,9 @@ FIGURES: dict[str, tuple[Any, dict, str, int]] = {
     "e3_readings": (
         FR.e3_readings,
         {},
-        "E3's three readings on the same draws, square-root variance axis (top: noise std as a "
-        "fraction of the smallest distance between states; dashed: the edge of C3's judged "
-        "range).",
+        "E3's three readings on the same draws, square-root variance axis (top: noise norm "
+        "sigma sqrt(6) as a fraction of the smallest distance between states; dashed: the edge "
+        "of C3's judged range).",
         90,
     ),
     "e4_epochs": (F.e4_epochs, {}, "Fig. 5a: NRMSE against training epochs.", 90),

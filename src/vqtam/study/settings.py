@@ -143,7 +143,9 @@ class StudySettings:
         Also E3's open-loop one-step and delay-line readings (same draws).
     gaussian_sigma0s : tuple of float
         E4 also trains the Gaussian at these sigma0 (the bubble's radius stays the paper's
-        sigma0 = 25): the width-convention sensitivity of C5.
+        sigma0 = 25): the width conventions of C5 (:data:`vqtam.study.claims.training.
+        WIDTH_CONVENTIONS`: 14.43 = 25 / sqrt(3), the bubble's variance; 12.5 = 25 / 2, the
+        bubble's radius at two Gaussian widths; 25 itself is the matched radius).
     gaussian_sigma0_epochs : tuple of int
         The epoch counts of those extra Gaussians (fewer than ``epochs``: below 10 epochs no
         map has learned the eight, measured, so C5 does not judge them).
@@ -151,6 +153,9 @@ class StudySettings:
         E8, memory against the length of a repeated stretch (:mod:`vqtam.study.e8_stretch`).
     e9 : E9Settings
         E9, back to the eight from a wrong start (:mod:`vqtam.study.e9_recovery`).
+    n_resamples : int
+        Bootstrap resamples of the seeds behind each verdict's stability
+        (:mod:`vqtam.study.claims.stability`; the measured records are reused, nothing reruns).
     """
 
     n_seeds: int = 20
@@ -178,10 +183,11 @@ class StudySettings:
     each_pass: bool = True
     each_pass_memories: tuple[int, ...] | None = None
     e3_readings: bool = True
-    gaussian_sigma0s: tuple[float, ...] = (12.5, 8.0)
+    gaussian_sigma0s: tuple[float, ...] = (14.43, 12.5)
     gaussian_sigma0_epochs: tuple[int, ...] = (10, 20, 50, 100, 200, 625)
     e8: E8Settings = field(default_factory=E8Settings)
     e9: E9Settings = field(default_factory=E9Settings)
+    n_resamples: int = 100
 
     # ------------------------------------------------------------------ presets
     @classmethod
@@ -213,7 +219,8 @@ class StudySettings:
             settle_check=("payload 10 kg",),
             cost_seeds=2,
             each_pass_memories=(1, 2, 3),
-            gaussian_sigma0s=(8.0,),
+            gaussian_sigma0s=(12.5,),
+            n_resamples=30,
             gaussian_sigma0_epochs=(50, 200, 625),
             e8=E8Settings.quick(),
             e9=E9Settings.quick(),
@@ -239,6 +246,7 @@ class StudySettings:
             settle_check=(),
             cost_seeds=1,
             gaussian_sigma0_epochs=(625,),
+            n_resamples=5,
             e8=E8Settings.tiny(),
             e9=E9Settings.tiny(),
         )
@@ -286,6 +294,7 @@ class StudySettings:
         check_int(self.base_seed, "base_seed", minimum=0)
         check_real(self.tracking_std_deg, "tracking_std_deg", low=0.0)
         check_int(self.n_steps, "n_steps", minimum=1)
+        check_int(self.n_resamples, "n_resamples", minimum=0)
         check_int(self.n_dynamic_seeds, "n_dynamic_seeds", minimum=0)
         check_int(self.cost_seeds, "cost_seeds", minimum=0)
         if 1 not in self.memories or 2 not in self.memories:

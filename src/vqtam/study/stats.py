@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -34,7 +35,13 @@ def mean_ci(values: Sequence[float], level: float = 0.95) -> tuple[float, float,
     if n == 1:
         return mean, 0.0, 1
     sem = float(v.std(ddof=1)) / np.sqrt(n)
-    return mean, float(_stats.t.ppf(0.5 + level / 2.0, n - 1) * sem), n
+    return mean, float(_t_quantile(0.5 + level / 2.0, n - 1) * sem), n
+
+
+@lru_cache(maxsize=256)
+def _t_quantile(q: float, dof: int) -> float:
+    """Student t quantile (cached: the bootstrap of the verdicts asks for the same few)."""
+    return float(_stats.t.ppf(q, dof))
 
 
 def group_summary(

@@ -74,11 +74,12 @@ import importlib
 
 from . import training  # noqa: F401 - registers C5, C6a, C6b
 from ._core import CLAIMS, THRESHOLDS, VERDICTS, Case, Claim, ClaimSpec, evaluate, register
-from .memory import HALF_SHARE, PROTOCOLS, RELIABLE, failure_mode
+from .memory import CHANCE_LEVEL, HALF_SHARE, PROTOCOLS, RELIABLE, failure_mode
 from .noise import NOISE_SPACING_FRACTION, READINGS, SLIGHTLY_HIGHER
 from .parameters import SIZE_OR_DURATION, parameter_counts
 
 __all__ = [
+    "CHANCE_LEVEL",
     "CLAIMS",
     "HALF_SHARE",
     "NOISE_SPACING_FRACTION",

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -67,6 +68,7 @@ def tolerance(curve, levels, reliable: float) -> float:
     return tol
 
 
+@lru_cache(maxsize=1)
 def smallest_spacing_deg() -> float:
     """The smallest distance between two distinct states over the four eights, degrees."""
     from ...robot import figure_eights

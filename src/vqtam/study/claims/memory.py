@@ -18,6 +18,9 @@ RELIABLE = 0.95
 #: C1: memory 1 fails "by retracing half" when at least this share of its runs retrace one
 #: whole lobe (crossing, 1, 2, 3, crossing or crossing, 5, 6, 7, crossing) and no more.
 HALF_SHARE = 0.5
+#: C1: memory 1 "reproduces the eight" only when its runs in sequence are significantly more
+#: than a random choice of lobe at each crossing would give (one-sided binomial test, this level).
+CHANCE_LEVEL = 0.05
 #: C2: the spread of the NRMSE over memories >= 2, as a fraction of the drop from 1 to 2.
 FLAT_SPREAD = 0.10
 FLAT_SPREAD_PARTLY = 0.50
@@ -31,6 +34,7 @@ PROTOCOLS = {
 _THRESHOLDS = {
     "RELIABLE": RELIABLE,
     "HALF_SHARE": HALF_SHARE,
+    "CHANCE_LEVEL": CHANCE_LEVEL,
     "FLAT_SPREAD": FLAT_SPREAD,
     "FLAT_SPREAD_PARTLY": FLAT_SPREAD_PARTLY,
 }
@@ -59,6 +63,30 @@ def failure_mode(r: dict) -> str:
 MODES = ("whole", "all states, lobes at random", "half", "blend, stall", "blend, lobes", "other")
 
 
+def crossing_decisions(n_steps: int, lobe: int = 4) -> int:
+    """Setpoints of a closed-loop run that leave the crossing: a lobe must be chosen there.
+
+    The run starts at the crossing (state 0) and setpoint j calls for state j + 1, so the
+    setpoints j = 0, 4, 8, ... (the crossing's successors 1 and 5) are the choices: 4 in the
+    study's 16 setpoints (two laps), so a random lobe choice is in sequence with chance 1/16.
+    """
+    return len(range(0, int(n_steps), int(lobe)))
+
+
+def chance_in_sequence(n_steps: int) -> float:
+    """Chance that a run picking a lobe at random (1/2) at each crossing is in sequence."""
+    return 0.5 ** crossing_decisions(n_steps)
+
+
+def binomial_above(k: int, n: int, p0: float) -> float:
+    """One-sided binomial p-value P(X >= k) for X ~ Binomial(n, p0) (1.0 when n = 0)."""
+    if n <= 0 or k <= 0:
+        return 1.0
+    from scipy.stats import binom
+
+    return float(binom.sf(k - 1, n, p0))
+
+
 def c1_numbers(tables: dict, settings, table: str = "E2") -> dict:
     """C1's named numbers from one protocol's E2 table."""
     e2 = tables[table]
@@ -80,6 +108,9 @@ def c1_numbers(tables: dict, settings, table: str = "E2") -> dict:
     how = ", ".join(f"{_MODE_WORDS[k]} in {v}" for k, v in fails) or "none"
     main = max(fails, key=lambda kv: kv[1])[0] if fails else "whole"
     others = max((v for k, v in fails if not k.startswith("blend")), default=0)
+    n_steps = int(getattr(settings, "n_steps", 16))
+    p0 = chance_in_sequence(n_steps)
+    p_above = binomial_above(modes["whole"], n1, p0)
     main_words = (
         f"a blend at the crossing ({blend} of {n1} runs: stalling in {modes['blend, stall']}, "
         f"lobe states out of order in {modes['blend, lobes']})"
@@ -92,6 +123,11 @@ def c1_numbers(tables: dict, settings, table: str = "E2") -> dict:
         "memory2_min_share": min(m2_share.values()) if m2_share else 0.0,
         "memory1_runs": n1,
         "memory1_whole_runs": modes["whole"],
+        "crossing_decisions": crossing_decisions(n_steps),
+        "chance_in_sequence": p0,
+        "chance_runs": p0 * n1,
+        "p_above_chance": p_above,
+        "memory1_above_chance": bool(n1 > 0 and p_above < CHANCE_LEVEL),
         "memory1_all_states_runs": modes["whole"] + modes["all states, lobes at random"],
         "memory1_half_runs": modes["half"],
         "memory1_blend_runs": blend,
@@ -131,10 +167,14 @@ def _c1(table: str, cid: str) -> ClaimSpec:
                 "not reproduced",
                 "memory 2 reproduces the whole eight in fewer than 50 % of the runs on some "
                 "eight, or memory 1 reproduces it (every setpoint in the eight's sequence) in "
-                "some run",
-                lambda n: n["memory2_min_share"] < 0.5 or n["memory1_whole_runs"] > 0,
+                "significantly more runs than a random choice of lobe at each of the "
+                "{crossing_decisions} crossings of a run would (chance {chance_in_sequence:.3g}, "
+                "{chance_runs:.1f} of {memory1_runs} runs; one-sided binomial test at "
+                "{CHANCE_LEVEL:.0%})",
+                lambda n: n["memory2_min_share"] < 0.5 or n["memory1_above_chance"],
                 says="memory 1 reproduces the whole eight in sequence in {memory1_whole_runs} "
-                "of {memory1_runs} runs",
+                "of {memory1_runs} runs (chance {chance_runs:.1f}, binomial p "
+                "{p_above_chance:.2g})",
             ),
             Case(
                 "reproduced",
@@ -148,16 +188,11 @@ def _c1(table: str, cid: str) -> ClaimSpec:
                 says="memory 1 retraces half of the eight (one lobe) in {memory1_half_runs} of "
                 "{memory1_runs} runs",
             ),
-            Case(
-                "partly",
-                "memory 1 never reproduces the whole eight (but fails otherwise than by "
-                "retracing half, or memory 2 is not reliable on every eight)",
-                lambda n: n["memory1_whole_runs"] == 0,
-                says="memory 1 fails, but by {_main}, not by retracing half "
-                "({memory1_half_runs} of {memory1_runs} runs retrace one lobe)",
-            ),
         ),
-        otherwise="not reproduced",
+        otherwise="partly",
+        otherwise_says="memory 1 fails (in sequence in {memory1_whole_runs} of "
+        "{memory1_runs} runs, not above chance), but by {_main}, not by retracing half "
+        "({memory1_half_runs} of {memory1_runs} runs retrace one lobe)",
         measured="memory 2: whole eight in {_m2_range} of the runs on each eight, NRMSE "
         "{_nr2}; memory 1: all 7 states in order in {memory1_all_states_runs} of "
         "{memory1_runs} runs, the whole eight in sequence in {memory1_whole_runs}; how it "

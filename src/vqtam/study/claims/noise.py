@@ -18,10 +18,25 @@ from .memory import RELIABLE
 
 #: C3: "just slightly higher than the noise-free case": at most this factor ...
 SLIGHTLY_HIGHER = 2.0
-#: ... at every variance whose noise std is at most this fraction of the smallest distance
+#: ... at every variance whose noise *norm* over the six joints (sigma sqrt(6), the RMS length
+#: of one state's noise vector) is at most this fraction of the smallest Euclidean distance
 #: between two states of an eight (beyond it a noisy input is as near another state as its
-#: own: "very high" noise on the scale of the trajectory).
+#: own: "very high" noise on the scale of the trajectory). Both in the same units: 6-joint
+#: Euclidean lengths.
 NOISE_SPACING_FRACTION = 0.5
+#: Joints of a state (the noise norm of a state is sigma sqrt(N_JOINTS)).
+N_JOINTS = 6
+
+
+def noise_norm_deg(variance_deg2: float, n_joints: int = N_JOINTS) -> float:
+    """RMS Euclidean length of white noise N(0, variance) on one state of ``n_joints``, deg."""
+    return float(np.sqrt(float(variance_deg2) * n_joints))
+
+
+def judged_max_variance(spacing_deg: float, n_joints: int = N_JOINTS) -> float:
+    """The largest per-joint variance (deg^2) whose noise norm is within C3's judged range."""
+    return (NOISE_SPACING_FRACTION * float(spacing_deg)) ** 2 / n_joints
+
 
 #: E3's readings: table -> words.
 READINGS = {
@@ -51,7 +66,7 @@ def c3_numbers(tables: dict, settings) -> dict:
         means[i] >= means[i - 1] - cis[i - 1] for i in range(1, len(means))
     )
     spacing = smallest_spacing_deg()
-    limit = (NOISE_SPACING_FRACTION * spacing) ** 2
+    limit = judged_max_variance(spacing)
     judged = [i for i, v in enumerate(levels) if v <= limit]
     ratio = [m / max(means[0], 1e-12) for m in means]
     worst = max((ratio[i] for i in judged), default=float("nan"))
@@ -67,7 +82,7 @@ def c3_numbers(tables: dict, settings) -> dict:
     tol = tolerance(curve, levels, RELIABLE)
     return {
         "variances_deg2": levels,
-        "noise_std_over_spacing": [float(np.sqrt(v)) / spacing for v in levels],
+        "noise_norm_over_spacing": [noise_norm_deg(v) / spacing for v in levels],
         "vqtam_nrmse_deg": means,
         "vqtam_ci95_deg": cis,
         "smallest_spacing_deg": spacing,
@@ -106,17 +121,18 @@ register(
                 "reproduced",
                 "(a) it grows gradually: the mean NRMSE at the largest variance exceeds the "
                 "noise-free one by more than its CI and never falls by more than a CI from one "
-                "level to the next; AND (b) slightly: at every variance whose noise std is at "
-                "most {NOISE_SPACING_FRACTION:.0%} of the smallest distance between two states "
-                "({smallest_spacing_deg:.1f} deg, i.e. up to {judged_max_variance_deg2:.0f} "
-                "deg^2) the NRMSE is at most {SLIGHTLY_HIGHER:g} x the noise-free one",
+                "level to the next; AND (b) slightly: at every variance whose noise norm over "
+                "the six joints (sigma sqrt(6)) is at most {NOISE_SPACING_FRACTION:.0%} of the "
+                "smallest Euclidean distance between two states ({smallest_spacing_deg:.1f} "
+                "deg, i.e. up to {judged_max_variance_deg2:.1f} deg^2 per joint) the NRMSE is "
+                "at most {SLIGHTLY_HIGHER:g} x the noise-free one",
                 lambda n: n["grows"] and n["slightly_higher"],
             ),
             Case("partly", "(a) only", lambda n: n["grows"]),
         ),
         otherwise="not reproduced",
         measured="VQTAM mean NRMSE (deg) by variance (deg^2) {_curve} (closed loop); within "
-        "the judged range (noise std <= {NOISE_SPACING_FRACTION:.0%} of the state spacing: "
+        "the judged range (noise norm <= {NOISE_SPACING_FRACTION:.0%} of the state spacing: "
         "{_judged} deg^2) up to {worst_ratio_judged:.1f} x the noise-free error",
         details="(a) {_grows}, (b) {_slight}. At the largest variance of the grid the NRMSE "
         "is {ratio_at_largest:.0f} x the noise-free one (not judged: where the grid stops is "
@@ -167,6 +183,15 @@ def c4_numbers(tables: dict, settings, other: str) -> dict:
     untestable = dict(getattr(CTH, "untestable_claims", {}) or {}) if other == "CTH" else {}
     cid = "C4b" if other == "CTH" else "C4"
     fmt_tol = lambda t: "none" if t < 0 else f"{t:g} deg^2"  # noqa: E731
+    signs = c4_signs(
+        {
+            "vqtam_tolerance_deg2": tv,
+            "other_tolerance_deg2": to,
+            "grid_mean_lower": gm + gh < 0,
+            "grid_mean_higher": gm - gh > 0,
+        }
+    )
+    names = ("the tolerance", "the grid-averaged NRMSE")
     return {
         "other": other,
         "tolerance_deg2": {"VQTAM": tv, other: to},
@@ -183,7 +208,17 @@ def c4_numbers(tables: dict, settings, other: str) -> dict:
             t: {"lower": sum(r["sign"] < 0 for r in rs), "higher": sum(r["sign"] > 0 for r in rs)}
             for t, rs in readings.items()
         },
+        "tolerance_sign": signs[0],
+        "nrmse_sign": signs[1],
         "not_testable": cid in untestable,
+        "_for": " and ".join(w for w, x in zip(names, signs, strict=True) if x > 0) or "nothing",
+        "_against": " and ".join(w for w, x in zip(names, signs, strict=True) if x < 0)
+        or "nothing",
+        "_nr": f"the {other} better on "
+        + " and ".join(w for w, x in zip(names, signs, strict=True) if x < 0)
+        if min(signs) < 0
+        else "no difference either way: equal tolerances, grid-averaged NRMSE not "
+        "significantly different",
         "_reason": untestable.get(cid, ""),
         "_tv": fmt_tol(tv),
         "_to": fmt_tol(to),
@@ -204,6 +239,21 @@ def c4_numbers(tables: dict, settings, other: str) -> dict:
     }
 
 
+def c4_signs(n: dict) -> tuple[int, int]:
+    """The two pieces of C4's evidence as signs, +1 for VQTAM, -1 for the other, 0 neither.
+
+    (tolerance: VQTAM's higher / equal / lower; grid-averaged NRMSE: VQTAM's significantly
+    lower / neither / significantly higher). Swapping the two methods negates both.
+    """
+    tv, to = n["vqtam_tolerance_deg2"], n["other_tolerance_deg2"]
+    t = (tv > to) - (tv < to)
+    g = int(bool(n["grid_mean_lower"])) - int(bool(n["grid_mean_higher"]))
+    return int(t), int(g)
+
+
+#: C4's rule table, symmetric in the two methods: mirrored evidence (both signs negated)
+#: gives the mirrored verdict (reproduced <-> not reproduced, partly <-> partly); no evidence
+#: either way is "not reproduced" (the claimed difference is not borne out).
 _C4_CASES = (
     Case(
         "not testable",
@@ -212,22 +262,20 @@ _C4_CASES = (
         says="{_reason}",
     ),
     Case(
-        "partly",
-        "VQTAM's tolerance is higher than the {other}'s but its NRMSE averaged over the noisy "
-        "levels is significantly higher",
-        lambda n: n["vqtam_tolerance_deg2"] > n["other_tolerance_deg2"] and n["grid_mean_higher"],
-    ),
-    Case(
         "reproduced",
-        "VQTAM's tolerance (the largest noise variance up to which every level of the grid "
-        "reproduces the whole eight in >= {RELIABLE:.0%} of the runs) is higher than the "
-        "{other}'s",
-        lambda n: n["vqtam_tolerance_deg2"] > n["other_tolerance_deg2"],
+        "the evidence favours VQTAM and none favours the {other}: of (a) the tolerance (the "
+        "largest noise variance up to which every level of the grid reproduces the whole "
+        "eight in >= {RELIABLE:.0%} of the runs) and (b) the NRMSE averaged over the noisy "
+        "levels (paired, 95 % CI), at least one is better for VQTAM and neither worse",
+        lambda n: min(c4_signs(n)) >= 0 and max(c4_signs(n)) > 0,
+        says="VQTAM better on {_for}",
     ),
     Case(
         "partly",
-        "the tolerances are equal and VQTAM's grid-averaged NRMSE is significantly lower",
-        lambda n: n["vqtam_tolerance_deg2"] == n["other_tolerance_deg2"] and n["grid_mean_lower"],
+        "the evidence is mixed: one of (a), (b) favours VQTAM and the other the {other} "
+        "(whichever way round)",
+        lambda n: min(c4_signs(n)) < 0 < max(c4_signs(n)),
+        says="mixed: VQTAM better on {_for}, the {other} on {_against}",
     ),
 )
 
@@ -251,6 +299,7 @@ register(
         numbers=lambda t, s: c4_numbers(t, s, "LookupTable"),
         cases=_C4_CASES[1:],
         otherwise="not reproduced",
+        otherwise_says="{_nr}",
         measured="tolerance VQTAM {_tv}, LookupTable {_to}; grid-averaged NRMSE difference "
         "VQTAM - LookupTable {_gm}; VQTAM significantly worse at {levels_vqtam_higher} of "
         "{n_noisy_levels} noise levels, better at {levels_vqtam_lower} of {n_noisy_levels} "
@@ -270,6 +319,7 @@ register(
         numbers=lambda t, s: c4_numbers(t, s, "CTH"),
         cases=_C4_CASES,
         otherwise="not reproduced",
+        otherwise_says="{_nr}",
         measured="tolerance VQTAM {_tv}, CTH {_to}; grid-averaged NRMSE difference VQTAM - "
         "CTH {_gm}",
         details=_C4_DETAILS + " CTH is our reconstruction (docs/baselines.md).",

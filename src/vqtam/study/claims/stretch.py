@@ -14,11 +14,11 @@ from ._core import Case, ClaimSpec, register
 _THRESHOLDS = {"E8_PARTLY_SHARE": e8.PARTLY_SHARE}
 
 
-def _median_text(n: dict) -> str:
-    return ", ".join(
-        f"L={L}: {'none suffices' if m is None else f'{m:g}'}"
-        for L, m in zip(n["stretches"], n["median_smallest"], strict=True)
-    )
+def _found_text(recs: list, method: str, criterion: str) -> str:
+    """Per L, the smallest memories found: the report's E8 table's own column, verbatim."""
+    label = {"in_order": "order", "reproduced": "order within tolerance"}[criterion]
+    rows = [r for r in e8.table_rows(recs) if r["method"] == method and r["criterion"] == label]
+    return "; ".join(f"L={r['stretch L (states)']}: {r['smallest memory found']}" for r in rows)
 
 
 def c8_numbers(tables: dict, settings) -> dict:
@@ -40,8 +40,8 @@ def c8_numbers(tables: dict, settings) -> dict:
         "accurate_n_as_predicted": accurate["n_as_predicted"],
         "accurate_n_longer": accurate["n_longer"],
         "table_n_as_predicted": table["n_as_predicted"],
-        "_medians": _median_text(order),
-        "_accurate_medians": _median_text(accurate),
+        "_medians": _found_text(recs, "VQTAM", "in_order"),
+        "_accurate_medians": _found_text(recs, "VQTAM", "reproduced"),
         "_grid": f"{len(geometries)} planes ({', '.join(geometries)}) x {seeds} seeds x "
         f"L = {', '.join(str(L) for L in order['stretches'])}",
     }
@@ -72,11 +72,13 @@ register(
         cases=C8_CASES,
         otherwise="not reproduced",
         measured="smallest memory = L + 1 in {n_as_predicted} of {n_cases} cases "
-        "(median per L: {_medians}); smaller in {n_shorter}, larger in {n_longer}",
+        "(smallest memory found per L, memory: cases: {_medians}); smaller in {n_shorter}, "
+        "larger in {n_longer}",
         details="Cases: {_grid}, VQTAM with the study's settings, closed loop on the kinematic "
         "PUMA for two periods. With the accuracy criterion as well (every setpoint within the "
         "order tolerance of its recorded state) the smallest memory is L + 1 in "
-        "{accurate_n_as_predicted} of {n_cases} cases (median per L: {_accurate_medians}); "
+        "{accurate_n_as_predicted} of {n_cases} cases (smallest memory found per L: "
+        "{_accurate_medians}); "
         "the look-up table meets the prediction in {table_n_as_predicted} of {n_cases}.",
         needs=("E8",),
         protocol="trajectories built in the PUMA's workspace, stretch taught once",

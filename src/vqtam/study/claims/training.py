@@ -11,6 +11,33 @@ from .memory import RELIABLE
 
 
 # ---------------------------------------------------------------------------------- C5
+#: The bubble's radius (the paper's sigma0) and the Gaussian width that each convention of
+#: "the same neighbourhood width" gives it: sigma0 = radius (the paper's one sigma0 for both),
+#: the bubble's variance (a uniform over +/- r has variance r^2 / 3), the bubble's radius at
+#: two Gaussian widths (the Gaussian's half-width; a bubble of radius 2 sigma0).
+BUBBLE_RADIUS = 25.0
+WIDTH_CONVENTIONS = {
+    "matched radius": BUBBLE_RADIUS,
+    "matched variance": round(BUBBLE_RADIUS / np.sqrt(3.0), 2),
+    "half-width": BUBBLE_RADIUS / 2.0,
+}
+
+
+def c5_case(n_lower: int, n_higher: int, n_judged: int) -> str:
+    """C5's rule on the counts of judged epoch counts: symmetric in the two neighbourhoods.
+
+    Swapping bubble and Gaussian (``n_lower`` <-> ``n_higher``) swaps "reproduced" and "not
+    reproduced" and keeps "partly"; no significant count at all is "not reproduced".
+    """
+    if n_judged == 0:
+        return "not tested"
+    if n_lower == n_judged:
+        return "reproduced"
+    if n_higher == n_judged or n_lower + n_higher == 0:
+        return "not reproduced"
+    return "partly"
+
+
 def _learned(records, ep: int, nbh: str, sigma0: float | None = None) -> float:
     rs = [
         r
@@ -57,6 +84,22 @@ def c5_numbers(tables: dict, settings) -> dict:
         for label, value in (("closed loop", "nrmse_setpoints"), ("one-step", "nrmse_one_step")):
             if g and value in g[0]:
                 readings[f"{label}, Gaussian sigma0 {s0:g}"] = _c5_pair(bubble, g, epochs, value)
+    conventions = {}
+    for name, s0 in WIDTH_CONVENTIONS.items():
+        key = (
+            "closed loop, sigma0 25"
+            if s0 == BUBBLE_RADIUS
+            else f"closed loop, Gaussian sigma0 {s0:g}"
+        )
+        if key in readings:
+            v = readings[key]
+            conventions[name] = {
+                "sigma0": s0,
+                "verdict": c5_case(len(v["lower"]), len(v["higher"]), len(v["judged"])),
+                "bubble_lower": len(v["lower"]),
+                "bubble_higher": len(v["higher"]),
+                "judged": len(v["judged"]),
+            }
     untrained = [ep for ep in epochs if ep not in head["judged"]]
     lst = lambda xs: ", ".join(map(str, xs)) or "none"  # noqa: E731
     return {
@@ -81,6 +124,11 @@ def c5_numbers(tables: dict, settings) -> dict:
             k: {"judged": v["judged"], "bubble_lower": v["lower"], "bubble_higher": v["higher"]}
             for k, v in readings.items()
         },
+        "width_conventions": conventions,
+        "_conventions": "; ".join(
+            f"{k} (Gaussian sigma0 {v['sigma0']:g}): {v['verdict']}"
+            for k, v in conventions.items()
+        ),
         "_lower": lst(head["lower"]),
         "_higher": lst(head["higher"]),
         "_untrained": lst(untrained),
@@ -117,7 +165,7 @@ register(
                 "not tested",
                 "no epoch count of the grid has a map that has learned (reproduces the whole "
                 "eight in >= {RELIABLE:.0%} of the runs)",
-                lambda n: n["n_judged"] == 0,
+                lambda n: c5_case(n["n_lower"], n["n_higher"], n["n_judged"]) == "not tested",
             ),
             Case(
                 "reproduced",
@@ -125,20 +173,22 @@ register(
                 "judged epoch counts) at every judged epoch count: those at which at least one "
                 "of the two maps has learned (reproduces the whole eight in >= {RELIABLE:.0%} "
                 "of the runs)",
-                lambda n: n["n_lower"] == n["n_judged"],
+                lambda n: c5_case(n["n_lower"], n["n_higher"], n["n_judged"]) == "reproduced",
                 says="with sigma0 = 25 for both; other widths: {_sens}",
             ),
             Case(
-                "partly",
-                "the bubble is significantly lower at some judged epoch count and "
-                "significantly higher at none",
-                lambda n: n["n_lower"] > 0 and n["n_higher"] == 0,
-                says="the bubble is never significantly higher, lower at {n_lower} of "
-                "{n_judged} judged epoch counts ({_sens})",
+                "not reproduced",
+                "the Gaussian is significantly lower at every judged epoch count (the mirror "
+                "of the case above), or neither is significantly lower at any",
+                lambda n: c5_case(n["n_lower"], n["n_higher"], n["n_judged"]) == "not reproduced",
+                says="the bubble lower at {n_lower} of {n_judged} judged epoch counts, the "
+                "Gaussian at {n_higher} ({_sens})",
             ),
         ),
-        otherwise="not reproduced",
-        otherwise_says="{_sens}",
+        otherwise="partly",
+        otherwise_says="the bubble lower at {n_lower} of {n_judged} judged epoch counts, the "
+        "Gaussian at {n_higher}: the evidence is partial or mixed, whichever side it favours "
+        "({_sens})",
         measured="bubble significantly lower at {n_lower} of {n_judged} judged epoch counts "
         "({_lower}), higher at {n_higher} of {n_judged} ({_higher}); closed loop, Gaussian "
         "sigma0 = bubble radius = 25; not judged (neither map learned): {_untrained}",
@@ -147,7 +197,8 @@ register(
         "sigma0 for both neighbourhoods; a Gaussian of width sigma0 reaches far less than a "
         "bubble of radius sigma0, so the comparison depends on that convention.",
         needs=("E4",),
-        protocol="closed loop, crossing taught once, sigma0 = 25 for both",
+        protocol="closed loop, crossing taught once; by the Gaussian's width convention: "
+        "{_conventions}",
     ),
     {"RELIABLE": RELIABLE},
 )
