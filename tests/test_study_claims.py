@@ -8,8 +8,8 @@ import pytest
 
 from vqtam.study import VERDICTS, StudySettings, evaluate_claims, run_study
 from vqtam.study.claims import (
-    CLAIMS,
     CHANCE_LEVEL,
+    CLAIMS,
     HALF_SHARE,
     RELIABLE,
     Case,

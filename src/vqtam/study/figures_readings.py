@@ -63,7 +63,7 @@ def e3_readings(result: Any):
         _sqrt_axis(ax, levels, spacing, judged)
         ax.set_title(_READING_TITLES[table], fontsize=9)
         ax.set_xlabel(
-            "variance sigma^2 (deg^2, sqrt scale)\nnoise norm sigma sqrt(6) / smallest state spacing"
+            "variance sigma^2 (deg^2, sqrt scale)\nnoise norm sigma sqrt(6) / state spacing"
         )
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("NRMSE of the setpoints (deg)")

@@ -25,8 +25,8 @@ from ._core import CLAIMS, Claim, ClaimSpec, _Values
 
 __all__ = [
     "FRAGILE_BELOW",
-    "N_RESAMPLES",
     "NOT_JUDGED_TABLES",
+    "N_RESAMPLES",
     "Stability",
     "bootstrap_verdicts",
     "resample_tables",

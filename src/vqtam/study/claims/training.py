@@ -9,7 +9,6 @@ from ._core import Case, ClaimSpec, register
 from .common import deg, levels_by_sign, mci
 from .memory import RELIABLE
 
-
 # ---------------------------------------------------------------------------------- C5
 #: The bubble's radius (the paper's sigma0) and the Gaussian width that each convention of
 #: "the same neighbourhood width" gives it: sigma0 = radius (the paper's one sigma0 for both),
