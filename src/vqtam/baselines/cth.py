@@ -84,8 +84,13 @@ successor). Off them it does not: the look-up table answers the successor of the
 *window* nearest to the whole delay vector, CTH the learned successor of the *state* nearest
 to s(t), chosen among that state's successors by the context (R5), so a noisy input can make
 the two answer different states (``tests/test_baselines_cth.py`` builds such inputs). Memory 1
-cannot tell the two successors of a crossing apart (their contexts are equal) and stays in one
-lobe, as VQTAM does.
+cannot tell the two successors of a crossing apart (their contexts are equal): the tie goes to
+the first pass, so CTH stays in one lobe. VQTAM with memory 1 does not: the neuron that wins
+at the crossing learns the blend of both successors, and the study's C1 measures no lobe
+retraced (see the report's C1 row). Measured on the eights, the whole recall is one rule:
+the recorded state nearest to s(t), its successor, the predecessor breaking the tie at the
+crossing (:func:`vqtam.study.cth_rule.nearest_state_successor`; the study reports the
+agreement on 1,600 noisy inputs beside C4b).
 
 References
 ----------

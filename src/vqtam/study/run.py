@@ -14,7 +14,7 @@ import time
 from dataclasses import dataclass, field
 
 from .._validation import check_int
-from . import e8_stretch, e9_recovery
+from . import cth_rule, e8_stretch, e9_recovery
 from .experiments import UNIT_TABLES, dynamic_unit, kinematic_unit
 from .settings import StudySettings
 from .sweep import Task, run_trials
@@ -33,7 +33,7 @@ TIMING_FIELDS = ("fit_s", "step_s")
 
 #: Tables whose every field is a function of the settings and seeds alone.
 DETERMINISTIC_TABLES = tuple(
-    t for t in (*UNIT_TABLES, "E6_robot", "settle_check", "E8", "E9") if t != "E7"
+    t for t in (*UNIT_TABLES, "E6_robot", "settle_check", "E8", "E9", "CTH_rule") if t != "E7"
 )
 
 
@@ -76,7 +76,8 @@ class StudyResult:
 
 def build_tasks(settings: StudySettings) -> list[Task]:
     """The trials of a study: the dynamic ones (longest) first, then one per (eight, seed),
-    then the short trials of E8 (one per plane and seed) and E9 (one per eight and seed)."""
+    then the short trials of E8 (one per plane and seed), E9 (one per eight and seed) and
+    the CTH-rule check (one per eight, :mod:`vqtam.study.cth_rule`)."""
     from ..robot import EIGHT_NAMES
 
     tasks = []
@@ -100,6 +101,7 @@ def build_tasks(settings: StudySettings) -> list[Task]:
                 )
             )
     tasks += e8_stretch.study_tasks(settings) + e9_recovery.study_tasks(settings)
+    tasks += cth_rule.study_tasks(settings)
     return tasks
 
 
@@ -183,7 +185,7 @@ def run_study(
             bar.close()
     compute_s = time.perf_counter() - t0
     tables: dict[str, list[dict]] = {
-        k: [] for k in (*UNIT_TABLES, "E6_robot", "settle_check", "E8", "E9")
+        k: [] for k in (*UNIT_TABLES, "E6_robot", "settle_check", "E8", "E9", "CTH_rule")
     }
     traces: dict[str, dict] = {}
     for task, res in zip(tasks, results, strict=True):

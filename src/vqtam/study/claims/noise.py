@@ -181,6 +181,10 @@ def c4_numbers(tables: dict, settings, other: str) -> dict:
         for v in noisy
     }
     untestable = dict(getattr(CTH, "untestable_claims", {}) or {}) if other == "CTH" else {}
+    rule = tables.get("CTH_rule") or []
+    n_rule = sum(r["n"] for r in rule)
+    agree = sum(r["agree"] for r in rule)
+    agree_table = sum(r["agree_table"] for r in rule)
     cid = "C4b" if other == "CTH" else "C4"
     fmt_tol = lambda t: "none" if t < 0 else f"{t:g} deg^2"  # noqa: E731
     signs = c4_signs(
@@ -208,6 +212,16 @@ def c4_numbers(tables: dict, settings, other: str) -> dict:
             t: {"lower": sum(r["sign"] < 0 for r in rs), "higher": sum(r["sign"] > 0 for r in rs)}
             for t, rs in readings.items()
         },
+        "cth_rule_inputs": n_rule,
+        "cth_rule_agree": agree,
+        "cth_rule_agree_table": agree_table,
+        "_cth_rule": (
+            f"our CTH answers as the rule 'nearest recorded state to s(t), its successor, the "
+            f"predecessor breaking the tie at the crossing' on {agree} of {n_rule} noisy inputs "
+            f"(the look-up table on {agree_table}; cth_rule)"
+            if n_rule
+            else "the CTH-rule check did not run"
+        ),
         "tolerance_sign": signs[0],
         "nrmse_sign": signs[1],
         "not_testable": cid in untestable,
@@ -321,9 +335,11 @@ register(
         otherwise="not reproduced",
         otherwise_says="{_nr}",
         measured="tolerance VQTAM {_tv}, CTH {_to}; grid-averaged NRMSE difference VQTAM - "
-        "CTH {_gm}",
-        details=_C4_DETAILS + " CTH is our reconstruction (docs/baselines.md).",
+        "CTH {_gm}; tested against our CTH: {_cth_rule}",
+        details=_C4_DETAILS + " CTH is our reconstruction from the published mechanisms "
+        "(docs/baselines.md), judged by the same rule as C4; measured, {_cth_rule}.",
         needs=("E3",),
-        protocol="closed loop, crossing taught once",
+        protocol="closed loop, crossing taught once; against our CTH = the nearest-state-"
+        "successor rule ({cth_rule_agree} of {cth_rule_inputs} inputs)",
     )
 )
