@@ -66,6 +66,8 @@ def _command(args: argparse.Namespace) -> str:
         parts += ["--seeds", str(args.seeds)]
     if args.plant != "dynamic":
         parts += ["--plant", args.plant]
+    if getattr(args, "second_seeds", False):
+        parts.append("--second-seeds")
     return " ".join(shlex.quote(p) for p in parts)
 
 
@@ -93,6 +95,19 @@ def _cmd_paper(args: argparse.Namespace) -> int:
         out = check_out_dir(args.out)
     except (OSError, ValueError) as exc:
         raise CLIError(str(exc).replace("report folder", "--out", 1)) from None
+    docs_root = None
+    if args.update_docs is not None:
+        docs_root = Path(args.update_docs)
+        if args.quick or args.seeds is not None or args.plant != "dynamic":
+            raise CLIError(
+                "--update-docs rewrites the docs from the full default study; drop --quick, "
+                "--seeds and --plant"
+            )
+        if not (docs_root / "README.md").is_file() or not (docs_root / "docs").is_dir():
+            raise CLIError(
+                f"--update-docs must name the repository root (README.md and docs/), got "
+                f"{str(docs_root)!r}"
+            )
     if args.dask_scheduler is not None:
         from ..study.sweep import check_scheduler
 
@@ -130,6 +145,21 @@ def _cmd_paper(args: argparse.Namespace) -> int:
         "start-up (the vqtam command's start to the first trial)": t_setup - t_start,
         "trials": result.compute_s,
     }
+    second = None
+    if args.second_seeds:
+        from dataclasses import replace
+
+        from ..study import evaluate_claims
+
+        t2 = time.perf_counter()
+        other = run_study(
+            replace(settings, base_seed=settings.base_seed + 1),
+            n_jobs=n_jobs,
+            dask_scheduler=args.dask_scheduler,
+            progress=not args.no_progress,
+        )
+        second = (other.settings.base_seed, evaluate_claims(other))
+        timings["second seed set (trials and claims)"] = time.perf_counter() - t2
     try:
         path, claims, timings = write_study_report(
             out,
@@ -137,9 +167,20 @@ def _cmd_paper(args: argparse.Namespace) -> int:
             command=_command(args),
             timings=timings,
             n_jobs=1 if args.dask_scheduler else n_jobs,  # local workers are warm only then
+            second=second,
         )
     except (OSError, ValueError) as exc:
         raise CLIError(str(exc).replace("report folder", "--out", 1)) from None
+    if docs_root is not None:
+        from ..study.docs_blocks import DOCS_NUMBERS, doc_numbers, update_docs, write_numbers
+
+        numbers = doc_numbers(claims, None, result, "vqtam paper --update-docs")
+        write_numbers(docs_root / DOCS_NUMBERS, numbers)
+        changed = update_docs(docs_root, numbers)
+        print(
+            f"docs: {docs_root / DOCS_NUMBERS} written; blocks rewritten in "
+            f"{', '.join(p.name for p in changed) or 'no file (already the run)'}"
+        )
     total = time.perf_counter() - t_start
     width = max(len(c.id) for c in claims)
     for c in claims:
@@ -189,6 +230,21 @@ def register(sub) -> None:
         help="run the trials on this Dask scheduler (tcp://host:8786); same results",
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--update-docs",
+        nargs="?",
+        const=".",
+        default=None,
+        metavar="ROOT",
+        help="after the full study, write ROOT/docs/study_numbers.json and rewrite every "
+        "generated block of ROOT/README.md and ROOT/docs/*.md (ROOT: the repository, default .)",
+    )
+    p.add_argument(
+        "--second-seeds",
+        action="store_true",
+        help="also run the study on a second seed set (base seed + 1) and report whether each "
+        "verdict is the same (doubles the trials' time)",
+    )
     p.add_argument(
         "--plant",
         choices=("dynamic", "mujoco"),

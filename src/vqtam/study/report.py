@@ -202,6 +202,7 @@ def write_study_report(
     command: str = "vqtam paper",
     timings: dict[str, float] | None = None,
     n_jobs: int = 1,
+    second: tuple[int, list[Claim]] | None = None,
 ) -> tuple[Path, list[Claim], dict[str, float]]:
     """Evaluate the claims, draw the figures and write the report folder atomically.
 
@@ -215,6 +216,9 @@ def write_study_report(
         Wall times (s) measured before the report (e.g. start-up, trials), shown in it.
     n_jobs : int, default=1
         Processes that draw and render the figures (joblib).
+    second : (base_seed, claims), optional
+        The claims of the same study on a second seed set: each verdict's stability then
+        records whether that set gives the same verdict (``second_seed_set``).
 
     Returns
     -------
@@ -225,9 +229,26 @@ def write_study_report(
         the figures) and ``report (write)`` (measured after the report is written, so not in
         it).
     """
+    from .claims.stability import bootstrap_verdicts
+
     timings = dict(timings or {})
     t0 = time.perf_counter()
     claims = evaluate_claims(result)
+    t_st = time.perf_counter()
+    n_resamples = int(getattr(result.settings, "n_resamples", 0))
+    stability = bootstrap_verdicts(result, claims, n_resamples)
+    for c in claims:
+        c.stability = stability[c.id].as_dict() if c.id in stability else {}
+    if second is not None:
+        other = {c.id: c.verdict for c in second[1]}
+        for c in claims:
+            v = other.get(c.id, "")
+            c.stability["second_seed_set"] = {
+                "base_seed": int(second[0]),
+                "verdict": v,
+                "same": v == c.verdict,
+            }
+    timings["verdict stability"] = time.perf_counter() - t_st
     figs = build_figures(result, n_jobs)
     timings["figures and claims"] = time.perf_counter() - t0
     sections = build_sections(result, claims, figs, command=command, timings=timings)
@@ -242,6 +263,7 @@ def write_study_report(
                 "details": c.details,
                 "reading": c.reading,
                 "protocol": c.protocol,
+                "stability": c.stability,
                 "numbers": c.numbers,
             }
             for c in claims

@@ -180,7 +180,9 @@ def e9_recovery_section(ctx: Context) -> Section | None:
 
 
 def claims_section(ctx: Context) -> Section:
-    """Every claim with its rule, reading and measured figures."""
+    """Every claim with its rule, reading, stability and measured figures."""
+    from .claims.stability import stability_text
+
     claims = ctx.claims
     claim_items = []
     for c in claims:
@@ -191,6 +193,7 @@ def claims_section(ctx: Context) -> Section:
             + (f", under: {c.protocol}" if c.protocol else "")
             + f". **Rule**: {c.rule}\n\n"
             + (f"**Verdict**: {c.verdict}: {c.reading}\n\n" if c.reading else "")
+            + (f"**Stability**: {stability_text(c.stability)}\n\n" if c.stability else "")
             + f"**Measured**: {c.measured}\n\n{c.details}"
         )
     return Section("Claims, rules and verdicts", "", claim_items)

@@ -40,13 +40,16 @@ class Context:
 
 
 def headline_rows(claims: list[Claim]) -> list[dict]:
-    """(claim, the paper says, measured, verdict) rows."""
+    """(claim, the paper says, measured, verdict, stability, holds under) rows."""
+    from .claims.stability import stability_text
+
     return [
         {
             "claim": c.id,
             "the paper says": c.statement,
             "measured": c.measured,
             "verdict": f"{c.verdict}: {c.reading}" if c.reading else c.verdict,
+            "stability": stability_text(c.stability or None) or "not measured",
             "holds under": c.protocol,
         }
         for c in claims

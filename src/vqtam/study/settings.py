@@ -187,7 +187,7 @@ class StudySettings:
     gaussian_sigma0_epochs: tuple[int, ...] = (10, 20, 50, 100, 200, 625)
     e8: E8Settings = field(default_factory=E8Settings)
     e9: E9Settings = field(default_factory=E9Settings)
-    n_resamples: int = 100
+    n_resamples: int = 50
 
     # ------------------------------------------------------------------ presets
     @classmethod
@@ -220,7 +220,7 @@ class StudySettings:
             cost_seeds=2,
             each_pass_memories=(1, 2, 3),
             gaussian_sigma0s=(12.5,),
-            n_resamples=30,
+            n_resamples=20,
             gaussian_sigma0_epochs=(50, 200, 625),
             e8=E8Settings.quick(),
             e9=E9Settings.quick(),

@@ -97,16 +97,19 @@ def paired_differences(
     ndarray, shape (n_pairs,)
         In first-seen order of the pairs; runs present for only one condition are dropped.
     """
-    where = where or {}
+    where = list((where or {}).items())
     va: dict[tuple, float] = {}
     vb: dict[tuple, float] = {}
     for r in records:
-        if any(r.get(k) != v for k, v in where.items()):
+        f = r[field]
+        if f != a and f != b:  # the cheap test first: most records are of other conditions
+            continue
+        if where and any(r.get(k) != v for k, v in where):
             continue
         key = tuple(r[k] for k in pair_by)
-        if r[field] == a:
+        if f == a:
             va[key] = float(r[value])
-        elif r[field] == b:
+        else:
             vb[key] = float(r[value])
     return np.array([va[k] - vb[k] for k in va if k in vb], dtype=float)
 

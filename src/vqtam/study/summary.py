@@ -126,9 +126,11 @@ def paired_rows(
         ``p`` (uncorrected), ``sign_holm`` (-1: a significantly lower after Holm, +1: b
         lower, 0: neither) and ``significant_holm`` ("a lower", "b lower" or "no").
     """
+    by_level: dict[Any, list[dict]] = {}
+    for r in records:  # one pass, then each level's records (the same pairs as a filter)
+        by_level.setdefault(r.get(over), []).append(r)
     diffs = [
-        paired_differences(records, field, a, b, value, where={**(where or {}), over: lv})
-        for lv in levels
+        paired_differences(by_level.get(lv, []), field, a, b, value, where=where) for lv in levels
     ]
     rows = []
     for level, d, (m, h, p, sign) in zip(levels, diffs, holm_signs(diffs), strict=True):

@@ -145,6 +145,9 @@ class Claim:
         What the verdict means here (e.g. how memory 1 fails).
     protocol : str
         The teaching protocol (or other condition) the verdict holds under.
+    stability : dict
+        The verdict's stability over seed resamples
+        (:meth:`vqtam.study.claims.stability.Stability.as_dict`; empty until measured).
     """
 
     id: str
@@ -158,6 +161,7 @@ class Claim:
     numbers: dict[str, Any] = field(default_factory=dict)
     reading: str = ""
     protocol: str = ""
+    stability: dict[str, Any] = field(default_factory=dict)
 
 
 class _Values(dict):

@@ -36,7 +36,7 @@ __all__ = [
 #: A verdict given by fewer than this share of the resamples is shown as fragile.
 FRAGILE_BELOW = 0.8
 #: Resamples of the seeds per study (see the module docstring for their cost).
-N_RESAMPLES = 100
+N_RESAMPLES = 50
 #: Tables whose records feed no verdict, only readings reported beside one.
 NOT_JUDGED_TABLES = ("E3_one_step", "E3_delay_line", "E5", "E7", "settle_check")
 #: First spawn key of the resamples' random streams (clear of the study's own keys).
@@ -186,13 +186,19 @@ def stability_text(st: Stability | dict | None) -> str:
     if st is None:
         return ""
     d = st.as_dict() if isinstance(st, Stability) else st
-    n = d["n_resamples"]
+    n = d.get("n_resamples", 0)
+    second = d.get("second_seed_set")
+    tail = ""
+    if second:
+        tail = f"; second seed set (base seed {second['base_seed']}): " + (
+            "same verdict" if second["same"] else f"{second['verdict']}"
+        )
     if not n:
-        return "stability not measured"
+        return "stability not measured" + tail
     head = f"{d['share']:.0%} of {n} seed resamples"
     if not d["fragile"]:
-        return f"stable: {head}"
+        return f"stable: {head}{tail}"
     flips = d["flips_to"]
     share = d["counts"].get(flips, 0) / n
     why = f" ({d['flip_reading']})" if d["flip_reading"] else ""
-    return f"FRAGILE: {head}; {share:.0%} give {flips}{why}"
+    return f"FRAGILE: {head}; {share:.0%} give {flips}{why}{tail}"
