@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from ..report import Figure, Section, write_report
-from . import e8_stretch, e9_recovery, figure_style
+from . import e1_noise_ratio, e8_stretch, e9_recovery, figure_style
 from . import figures as F
 from . import figures_readings as FR
 from . import report_beyond as B
@@ -88,6 +88,13 @@ FIGURES: dict[str, tuple[Any, dict, str, int]] = {
         80,
     ),
     "e2_memory": (F.e2_memory, {}, "Fig. 4a: NRMSE against the memory order.", 90),
+    "e1_noise_ratio": (
+        e1_noise_ratio.ratio_figure,
+        {},
+        "E1r: memory 1 with the crossing recorded at each pass, runs in the eight's sequence "
+        "against the teaching noise of the recording and the tracking noise of the loop.",
+        90,
+    ),
     "e3_noise": (
         F.e3_noise,
         {},
@@ -139,7 +146,15 @@ FIGURES: dict[str, tuple[Any, dict, str, int]] = {
 
 # Two groups of about equal rendering time (measured), one per worker process.
 _GROUPS = (
-    ("e1_paths", "e4_epochs", "e2_memory", "e3_noise", "e4_sigma0", "e8_stretch"),
+    (
+        "e1_paths",
+        "e4_epochs",
+        "e2_memory",
+        "e3_noise",
+        "e4_sigma0",
+        "e8_stretch",
+        "e1_noise_ratio",
+    ),
     (
         "e1_states_m2",
         "e1_states_m1",

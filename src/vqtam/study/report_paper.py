@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from ..report import Section
-from . import summary
+from . import e1_noise_ratio, summary
 from .claims import RELIABLE
 from .protocol import ORDER_TOLERANCE_FRACTION, order_tolerance
 from .report_tables import Context, bubble_minus_gaussian, headline_rows, pooled, table
@@ -180,6 +180,19 @@ def e2_memory(ctx: Context) -> Section:
                         "e2_memory_each_pass",
                         pooled(summary.e2_rows(t, "E2_each_pass")),
                         caption="Crossing recorded at each pass, pooled over the eights",
+                    ),
+                    *(
+                        [
+                            figs["e1_noise_ratio"],
+                            table(
+                                "e1_noise_ratio",
+                                e1_noise_ratio.cells(t["E1_ratio"]),
+                                caption="Memory 1, crossing recorded at each pass: runs in "
+                                "sequence by teaching / tracking noise (E1r)",
+                            ),
+                        ]
+                        if t.get("E1_ratio") and "e1_noise_ratio" in figs
+                        else []
                     ),
                 ]
                 if t.get("E2_each_pass")

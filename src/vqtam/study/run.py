@@ -14,7 +14,7 @@ import time
 from dataclasses import dataclass, field
 
 from .._validation import check_int
-from . import cth_rule, e8_stretch, e9_recovery
+from . import cth_rule, e1_noise_ratio, e8_stretch, e9_recovery
 from .experiments import UNIT_TABLES, dynamic_unit, kinematic_unit
 from .settings import StudySettings
 from .sweep import Task, run_trials
@@ -33,7 +33,9 @@ TIMING_FIELDS = ("fit_s", "step_s")
 
 #: Tables whose every field is a function of the settings and seeds alone.
 DETERMINISTIC_TABLES = tuple(
-    t for t in (*UNIT_TABLES, "E6_robot", "settle_check", "E8", "E9", "CTH_rule") if t != "E7"
+    t
+    for t in (*UNIT_TABLES, "E6_robot", "settle_check", "E8", "E9", "CTH_rule", "E1_ratio")
+    if t != "E7"
 )
 
 
@@ -101,7 +103,7 @@ def build_tasks(settings: StudySettings) -> list[Task]:
                 )
             )
     tasks += e8_stretch.study_tasks(settings) + e9_recovery.study_tasks(settings)
-    tasks += cth_rule.study_tasks(settings)
+    tasks += cth_rule.study_tasks(settings) + e1_noise_ratio.study_tasks(settings)
     return tasks
 
 
@@ -185,7 +187,8 @@ def run_study(
             bar.close()
     compute_s = time.perf_counter() - t0
     tables: dict[str, list[dict]] = {
-        k: [] for k in (*UNIT_TABLES, "E6_robot", "settle_check", "E8", "E9", "CTH_rule")
+        k: []
+        for k in (*UNIT_TABLES, "E6_robot", "settle_check", "E8", "E9", "CTH_rule", "E1_ratio")
     }
     traces: dict[str, dict] = {}
     for task, res in zip(tasks, results, strict=True):

@@ -117,7 +117,11 @@ def c1_numbers(tables: dict, settings, table: str = "E2") -> dict:
         if blend and blend >= others
         else _MODE_WORDS[main]
     )
+    ratio = (
+        _ratio_numbers(tables.get("E1_ratio") or []) if table == "E2_each_pass" else {"_ratio": ""}
+    )
     return {
+        **ratio,
         "protocol": PROTOCOLS[table],
         "memory2_whole_share_per_eight": m2_share,
         "memory2_min_share": min(m2_share.values()) if m2_share else 0.0,
@@ -141,6 +145,36 @@ def c1_numbers(tables: dict, settings, table: str = "E2") -> dict:
         "_main": main_words,
         "_nr1": fmt(*mci(r["nrmse_setpoints"] for r in m1)),
         "_nr2": fmt(*mci(r["nrmse_setpoints"] for r in m2)),
+    }
+
+
+def _ratio_numbers(records: list) -> dict:
+    """C1p against the teaching / tracking noise ratio (E1r), and the headline's argument."""
+    from ..e1_noise_ratio import cells
+
+    if not records:
+        return {"_ratio": "the noise-ratio grid (E1r) did not run"}
+    cs = cells(records)
+    word = lambda c: (  # noqa: E731
+        f"{c['teaching_std_deg']:g}/{c['tracking_std_deg']:g} deg: {c['in_sequence']} of "
+        f"{c['runs']}"
+    )
+    low = min(cs, key=lambda c: c["ratio"])
+    high = max(cs, key=lambda c: c["ratio"])
+    diag = [c for c in cs if c["ratio"] == 1.0]
+    return {
+        "ratio_cells": cs,
+        "_ratio": "Against the noise ratio (E1r: memory 1, crossing recorded at each pass, "
+        "teaching / tracking noise per joint): "
+        + "; ".join(word(c) for c in cs)
+        + f". The outcome follows the ratio, not the size: from {word(low)} (ratio "
+        f"{low['ratio']:g}) to {word(high)} (ratio {high['ratio']:g}); at ratio 1 "
+        + ", ".join(word(c) for c in diag)
+        + ". So no noise size makes either protocol the paper's; the headline C1 takes the "
+        "crossing taught once because the paper's own explanation of Fig. 3b (the map must "
+        "see the crossing as one state, and only the last state tells the route) needs the "
+        "two passes to be one state, i.e. the ratio's limit 0, where the grid's smallest ratio "
+        "points.",
     }
 
 
@@ -202,7 +236,7 @@ def _c1(table: str, cid: str) -> ClaimSpec:
         "half, Fig. 3b); a blend = neither successor of the crossing (state 1 or 5) ever "
         "reached: the neuron that wins at the crossing is trained towards both successors and "
         "answers their blend; after it the run stalls near the crossing or visits lobe states "
-        "out of order. At most {memory1_max_in_order} of 7 states in order.",
+        "out of order. At most {memory1_max_in_order} of 7 states in order. {_ratio}",
         needs=(table,),
         protocol="{protocol}",
     )
