@@ -197,7 +197,7 @@ def test_run_is_the_same_serially_and_in_tasks():
     recs = e8.run_e8(s)
     (task,) = e8.tasks(s, tuple(PAPER_MODEL.items()))
     assert task() == recs
-    assert len(recs) == 2 * 2  # two methods, memories 1 and 2
+    assert len(recs) == 2 * 2 + 2  # taught once: two methods; each pass: VQTAM; memories 1-2
 
 
 def test_figure(tmp_path):
@@ -208,3 +208,39 @@ def test_figure(tmp_path):
     assert len(fig.axes) == 2
     fig.savefig(tmp_path / "e8.png")
     assert (tmp_path / "e8.png").stat().st_size > 1000
+
+
+def _rec(protocol, L, memory, ok, method="VQTAM"):
+    return {
+        "geometry": "vertical",
+        "seed": 0,
+        "stretch": L,
+        "protocol": protocol,
+        "method": method,
+        "memory": memory,
+        "predicted_memory": L + 1,
+        "in_order": ok,
+        "reproduced": ok,
+        "max_error_deg": 0.0,
+    }
+
+
+def test_c8_is_judged_with_the_stretch_recorded_at_each_pass():
+    from vqtam.study.claims import spec
+
+    # taught once: memory 1 fails by construction; each pass: memory 1 already works
+    recs = [_rec("once", 1, m, m >= 2) for m in (1, 2, 3)]
+    recs += [_rec("once", 1, m, m >= 2, "LookupTable") for m in (1, 2, 3)]
+    recs += [_rec("each pass", 1, m, True) for m in (1, 2, 3)]
+    c8 = spec("C8")
+    n = c8.numbers({"E8": recs}, None)
+    assert n["judged_protocol"] == "each pass" and n["n_shorter"] == 1
+    assert n["once_n_as_predicted"] == 1
+    assert c8.judge(n)[0] == "not reproduced"
+    # the text per L is the report table's column, for the judged protocol
+    assert "L=1: 1: 1" in n["_medians"] and "L=1: 2: 1" in n["_once"]
+    # without the each-pass runs, the taught-once runs are judged
+    n = c8.numbers({"E8": [r for r in recs if r["protocol"] == "once"]}, None)
+    assert n["judged_protocol"] == "once" and c8.judge(n)[0] == "reproduced"
+    rows = e8.table_rows(recs)
+    assert {r["stretch taught"] for r in rows} == {"once", "each pass"}

@@ -68,6 +68,9 @@ __all__ = [
 #: Methods of E8: VQTAM with the study's settings and the look-up table (reference).
 E8_METHODS = ("VQTAM", "LookupTable")
 
+#: How the repeated stretch is taught: its recordings reused, or recorded at each pass.
+PROTOCOLS = ("once", "each pass")
+
 #: Share of cases at which the prediction must hold for "partly".
 PARTLY_SHARE = 0.8
 
@@ -93,6 +96,12 @@ class E8Settings:
         M, states of each lobe.
     spacing, lobe_width : float
         Distance between stretch states and half-width of a lobe, metres.
+    protocols : tuple of str
+        How the repeated stretch is taught (:data:`PROTOCOLS`): ``"once"`` (its recordings
+        reused at the second pass: memories <= L then see identical windows and fail by
+        construction) and ``"each pass"`` (recorded anew at the second pass, so memories <= L
+        are really tried: the tracking noise may tell the passes apart). C8 is judged on
+        ``"each pass"`` when it ran.
     """
 
     stretches: tuple[int, ...] = (1, 2, 3, 4)
@@ -102,6 +111,7 @@ class E8Settings:
     lobe_states: int = 3
     spacing: float = 0.09
     lobe_width: float = 0.25
+    protocols: tuple[str, ...] = ("once", "each pass")
 
     @classmethod
     def quick(cls) -> E8Settings:
@@ -125,6 +135,9 @@ class E8Settings:
         check_int(self.lobe_states, "lobe_states", minimum=2)
         check_real(self.spacing, "spacing", low=0.0, low_open=True)
         check_real(self.lobe_width, "lobe_width", low=0.0, low_open=True)
+        for p in self.protocols:
+            if p not in PROTOCOLS:
+                raise ValueError(f"protocols must be among {PROTOCOLS}, got {p!r}")
         return self
 
 
@@ -158,10 +171,11 @@ def run_case(
                 L, geometry, settings.lobe_states, settings.spacing, settings.lobe_width
             )
             tol = traj.tolerance()
-            plant = KinematicPuma(tracking_std_deg=tracking_std_deg, random_state=seeds.teach)
-            taught = teach(plant, traj.joints)
-            for method in E8_METHODS:
-                for memory in range(1, L + settings.extra_memories + 1):
+            for protocol in settings.protocols:
+                plant = KinematicPuma(tracking_std_deg=tracking_std_deg, random_state=seeds.teach)
+                taught = teach(plant, traj.joints, reuse_repeats=protocol == "once").copy()
+                taught[-1] = taught[0]  # closed: the last row is the first state's recording
+                for method, memory in _runs(settings, L, protocol):
                     model = fit_method(method, taught, {**params, "memory": memory}, seeds.train)
                     plant = KinematicPuma(
                         tracking_std_deg=tracking_std_deg, random_state=seeds.plant
@@ -173,6 +187,7 @@ def run_case(
                             "geometry": geometry,
                             "seed": seed,
                             "stretch": L,
+                            "protocol": protocol,
                             "method": method,
                             "memory": memory,
                             "predicted_memory": L + 1,
@@ -182,6 +197,14 @@ def run_case(
                         }
                     )
     return out
+
+
+def _runs(settings: E8Settings, L: int, protocol: str):
+    """(method, memory) of one stretch and protocol: every memory 1 .. L + extra for both
+    methods taught once; taught at each pass, VQTAM only (the look-up table's reference is
+    the taught-once run)."""
+    methods = E8_METHODS if protocol == "once" else ("VQTAM",)
+    return [(m, k) for m in methods for k in range(1, L + settings.extra_memories + 1)]
 
 
 def tasks(
@@ -234,10 +257,10 @@ def smallest_memories(
         raise ValueError(f"criterion must be 'in_order' or 'reproduced', got {criterion!r}")
     groups: dict[tuple, dict[int, bool]] = {}
     for r in records:
-        key = (r["method"], r["geometry"], r["seed"], r["stretch"])
+        key = (r.get("protocol", "once"), r["method"], r["geometry"], r["seed"], r["stretch"])
         groups.setdefault(key, {})[r["memory"]] = bool(r[criterion])
     out = []
-    for (method, geometry, seed, L), runs in sorted(groups.items()):
+    for (protocol, method, geometry, seed, L), runs in sorted(groups.items()):
         smallest = None
         for m in sorted(runs, reverse=True):
             if not runs[m]:
@@ -245,6 +268,7 @@ def smallest_memories(
             smallest = m
         out.append(
             {
+                "protocol": protocol,
                 "method": method,
                 "geometry": geometry,
                 "seed": seed,
@@ -258,7 +282,10 @@ def smallest_memories(
 
 
 def summarize_e8(
-    records: list[dict[str, Any]], method: str = "VQTAM", criterion: str = "in_order"
+    records: list[dict[str, Any]],
+    method: str = "VQTAM",
+    criterion: str = "in_order",
+    protocol: str = "once",
 ) -> dict[str, Any]:
     """The named numbers of E8 for one method and criterion (see :func:`smallest_memories`).
 
@@ -270,7 +297,11 @@ def summarize_e8(
         ``stretches`` (list of L), ``median_smallest`` (per L, in that order; None when some
         case has no sufficient memory), and ``method``, ``criterion``.
     """
-    rows = [r for r in smallest_memories(records, criterion) if r["method"] == method]
+    rows = [
+        r
+        for r in smallest_memories(records, criterion)
+        if r["method"] == method and r["protocol"] == protocol
+    ]
     stretches = sorted({r["stretch"] for r in rows})
     med = []
     for L in stretches:
@@ -284,6 +315,7 @@ def summarize_e8(
     return {
         "method": method,
         "criterion": criterion,
+        "protocol": protocol,
         "n_cases": n,
         "n_as_predicted": hit,
         "share_as_predicted": hit / n if n else float("nan"),
@@ -307,28 +339,39 @@ def verdict(numbers: dict[str, Any]) -> str:
 
 
 def table_rows(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """One row per (method, stretch length) for the report: the smallest memory found."""
+    """One row per (protocol, method, criterion, stretch length): the smallest memory found."""
     rows = []
-    for method in E8_METHODS:
-        for criterion, label in (("in_order", "order"), ("reproduced", "order within tolerance")):
-            sm = [r for r in smallest_memories(records, criterion) if r["method"] == method]
-            for L in sorted({r["stretch"] for r in sm}):
-                vals = [r["smallest_memory"] for r in sm if r["stretch"] == L]
-                found = sorted(v for v in vals if v is not None)
-                rows.append(
-                    {
-                        "method": method,
-                        "criterion": label,
-                        "stretch L (states)": L,
-                        "predicted memory": L + 1,
-                        "cases": len(vals),
-                        "smallest memory = L + 1": sum(v == L + 1 for v in vals),
-                        "smallest memory found": ", ".join(
-                            f"{m}: {found.count(m)}" for m in sorted(set(found))
-                        )
-                        + (f"; none suffices: {vals.count(None)}" if None in vals else ""),
-                    }
-                )
+    sm_all = {c: smallest_memories(records, c) for c in ("in_order", "reproduced")}
+    protocols = [p for p in PROTOCOLS if any(r["protocol"] == p for r in sm_all["in_order"])]
+    for protocol in protocols:
+        for method in E8_METHODS:
+            for criterion, label in (
+                ("in_order", "order"),
+                ("reproduced", "order within tolerance"),
+            ):
+                sm = [
+                    r
+                    for r in sm_all[criterion]
+                    if r["method"] == method and r["protocol"] == protocol
+                ]
+                for L in sorted({r["stretch"] for r in sm}):
+                    vals = [r["smallest_memory"] for r in sm if r["stretch"] == L]
+                    found = sorted(v for v in vals if v is not None)
+                    rows.append(
+                        {
+                            "stretch taught": protocol,
+                            "method": method,
+                            "criterion": label,
+                            "stretch L (states)": L,
+                            "predicted memory": L + 1,
+                            "cases": len(vals),
+                            "smallest memory = L + 1": sum(v == L + 1 for v in vals),
+                            "smallest memory found": ", ".join(
+                                f"{m}: {found.count(m)}" for m in sorted(set(found))
+                            )
+                            + (f"; none suffices: {vals.count(None)}" if None in vals else ""),
+                        }
+                    )
     return rows
 
 
@@ -343,7 +386,8 @@ def study_tasks(study: Any) -> list[Task]:
 def figure_from_result(result: Any):
     """The E8 figure of a :class:`~vqtam.study.run.StudyResult` (a note if it has no E8)."""
     records = result.tables.get("E8") or []
-    return e8_figure(records) if records else no_records_figure("E8")
+    once = [r for r in records if r.get("protocol", "once") == "once"]
+    return e8_figure(once) if once else no_records_figure("E8")
 
 
 def e8_figure(records: list[dict[str, Any]]):

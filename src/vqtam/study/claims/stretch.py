@@ -14,22 +14,33 @@ from ._core import Case, ClaimSpec, register
 _THRESHOLDS = {"E8_PARTLY_SHARE": e8.PARTLY_SHARE}
 
 
-def _found_text(recs: list, method: str, criterion: str) -> str:
+def _found_text(recs: list, method: str, criterion: str, protocol: str) -> str:
     """Per L, the smallest memories found: the report's E8 table's own column, verbatim."""
     label = {"in_order": "order", "reproduced": "order within tolerance"}[criterion]
-    rows = [r for r in e8.table_rows(recs) if r["method"] == method and r["criterion"] == label]
+    rows = [
+        r
+        for r in e8.table_rows(recs)
+        if r["method"] == method and r["criterion"] == label and r["stretch taught"] == protocol
+    ]
     return "; ".join(f"L={r['stretch L (states)']}: {r['smallest memory found']}" for r in rows)
 
 
 def c8_numbers(tables: dict, settings) -> dict:
     """C8's named numbers from E8's records (VQTAM, order; accuracy and look-up table beside)."""
     recs = tables["E8"]
-    order = e8.summarize_e8(recs, "VQTAM", "in_order")
-    accurate = e8.summarize_e8(recs, "VQTAM", "reproduced")
-    table = e8.summarize_e8(recs, "LookupTable", "in_order")
+    protocols = {r.get("protocol", "once") for r in recs}
+    judged = "each pass" if "each pass" in protocols else "once"
+    order = e8.summarize_e8(recs, "VQTAM", "in_order", judged)
+    accurate = e8.summarize_e8(recs, "VQTAM", "reproduced", judged)
+    table = e8.summarize_e8(recs, "LookupTable", "in_order", "once")
+    once = e8.summarize_e8(recs, "VQTAM", "in_order", "once")
     geometries = sorted({r["geometry"] for r in recs})
     seeds = len({r["seed"] for r in recs})
     return {
+        "judged_protocol": judged,
+        "once_n_as_predicted": once["n_as_predicted"],
+        "once_n_cases": once["n_cases"],
+        "_once": _found_text(recs, "VQTAM", "in_order", "once"),
         "n_cases": order["n_cases"],
         "n_as_predicted": order["n_as_predicted"],
         "share_as_predicted": order["share_as_predicted"],
@@ -40,8 +51,8 @@ def c8_numbers(tables: dict, settings) -> dict:
         "accurate_n_as_predicted": accurate["n_as_predicted"],
         "accurate_n_longer": accurate["n_longer"],
         "table_n_as_predicted": table["n_as_predicted"],
-        "_medians": _found_text(recs, "VQTAM", "in_order"),
-        "_accurate_medians": _found_text(recs, "VQTAM", "reproduced"),
+        "_medians": _found_text(recs, "VQTAM", "in_order", judged),
+        "_accurate_medians": _found_text(recs, "VQTAM", "reproduced", judged),
         "_grid": f"{len(geometries)} planes ({', '.join(geometries)}) x {seeds} seeds x "
         f"L = {', '.join(str(L) for L in order['stretches'])}",
     }
@@ -71,17 +82,24 @@ register(
         numbers=c8_numbers,
         cases=C8_CASES,
         otherwise="not reproduced",
-        measured="smallest memory = L + 1 in {n_as_predicted} of {n_cases} cases "
+        otherwise_says="with the stretch {judged_protocol}, a shorter memory suffices in "
+        "{n_shorter} of {n_cases} cases and a longer one is needed in {n_longer}",
+        measured="stretch taught {judged_protocol}: smallest memory = L + 1 in {n_as_predicted} "
+        "of {n_cases} cases "
         "(smallest memory found per L, memory: cases: {_medians}); smaller in {n_shorter}, "
         "larger in {n_longer}",
         details="Cases: {_grid}, VQTAM with the study's settings, closed loop on the kinematic "
-        "PUMA for two periods. With the accuracy criterion as well (every setpoint within the "
+        "PUMA for two periods. Judged with the stretch recorded at each pass, so that memories "
+        "<= L are really tried (taught once, their windows at the two passes are identical and "
+        "they fail by construction: then L + 1 in {once_n_as_predicted} of {once_n_cases}, "
+        "found per L: {_once}). With the accuracy criterion as well (every setpoint within the "
         "order tolerance of its recorded state) the smallest memory is L + 1 in "
         "{accurate_n_as_predicted} of {n_cases} cases (smallest memory found per L: "
         "{_accurate_medians}); "
-        "the look-up table meets the prediction in {table_n_as_predicted} of {n_cases}.",
+        "the look-up table (stretch taught once) meets the prediction in {table_n_as_predicted} "
+        "of {n_cases}.",
         needs=("E8",),
-        protocol="trajectories built in the PUMA's workspace, stretch taught once",
+        protocol="trajectories built in the PUMA's workspace, stretch {judged_protocol}",
     ),
     _THRESHOLDS,
 )
