@@ -36,6 +36,9 @@ NOT_RUN_PREFIXES = {
 }
 
 FENCE = re.compile(r"^```(\w*)\s*$")
+#: A comment that states what the block prints: ``# -> completed 0.15 deg`` on its own line
+#: after the statement, or after it on the same line.
+EXPECT = re.compile(r"#\s*->\s*(.+?)\s*$")
 NOT_RUN = re.compile(r"<!--\s*not run:\s*(.+?)\s*-->")
 
 
@@ -77,6 +80,35 @@ def shell_commands(code: str) -> list[str]:
     return commands
 
 
+def expectations(code: str) -> list[str]:
+    """The ``# -> text`` comments of a python block, in order: lines it must print."""
+    return [m.group(1) for line in code.splitlines() if (m := EXPECT.search(line))]
+
+
+def printed_matches(expected: str, printed: str) -> bool:
+    """Whether a printed line says what the comment says, numbers to the comment's digits.
+
+    Text between numbers must be equal (whitespace collapsed); each number of the comment
+    must equal the printed number rounded to as many decimals as the comment shows.
+    """
+    import re as _re
+
+    num = _re.compile(r"[-+]?\d+(?:\.\d+)?(?:[eE][-+]?\d+)?")
+    e_nums, p_nums = num.findall(expected), num.findall(printed)
+    e_text = " ".join(num.sub("#", expected).split())
+    p_text = " ".join(num.sub("#", printed).split())
+    if e_text != p_text or len(e_nums) != len(p_nums):
+        return False
+    for e, p in zip(e_nums, p_nums, strict=True):
+        decimals = len(e.split(".")[1]) if "." in e and "e" not in e.lower() else 0
+        if "e" in e.lower():
+            if abs(float(e) - float(p)) > 1e-12 + 1e-3 * abs(float(e)):
+                return False
+        elif abs(round(float(p), decimals) - float(e)) > 0.5 * 10.0**-decimals + 1e-12:
+            return False
+    return True
+
+
 #: Runs a plan of steps in a fresh interpreter: ("python", code, where) blocks in one
 #: namespace, ("cli", command, where) lines through vqtam.cli.main; stops at the first
 #: failure and says where, on its last line, with exit status 1.
@@ -84,14 +116,28 @@ RUNNER = r"""
 import contextlib, io, json, shlex, sys, traceback
 plan = json.load(open(sys.argv[1], encoding="utf-8"))
 namespace = {"__name__": "__docs__"}
-for kind, code, where in plan:
+MATCHER
+for kind, code, where, *expect in plan:
     if kind == "python":
+        out = io.StringIO()
         try:
-            exec(compile(code, where, "exec"), namespace)
+            with contextlib.redirect_stdout(out):
+                exec(compile(code, where, "exec"), namespace)
         except BaseException as error:
+            sys.stdout.write(out.getvalue())
             traceback.print_exc()
             print(f"FAILED: the python block at {where}: {error!r}")
             sys.exit(1)
+        sys.stdout.write(out.getvalue())
+        lines, at = out.getvalue().splitlines(), 0
+        for want in (expect[0] if expect else []):
+            while at < len(lines) and not printed_matches(want, lines[at]):
+                at += 1
+            if at == len(lines):
+                print(f"FAILED: the python block at {where} does not print `{want}` "
+                      f"(its comment # -> {want}); it printed {out.getvalue().splitlines()}")
+                sys.exit(1)
+            at += 1
     else:
         from vqtam.cli import main
         err = io.StringIO()
@@ -107,6 +153,13 @@ print("OK", len(plan))
 """
 
 
+def _runner() -> str:
+    """RUNNER with the matcher's source in it (the subprocess imports nothing of this file)."""
+    import inspect
+
+    return RUNNER.replace("MATCHER", inspect.getsource(printed_matches))
+
+
 def plan_of(path: Path) -> list[tuple[str, str, str]]:
     """The steps this test runs for ``path``, in the file's order."""
     plan = []
@@ -115,7 +168,7 @@ def plan_of(path: Path) -> list[tuple[str, str, str]]:
         if reason is not None:
             continue
         if language == "python":
-            plan.append(("python", code, where))
+            plan.append(("python", code, where, expectations(code)))
         elif language in ("bash", "sh", "console"):
             for command in shell_commands(code):
                 if command.startswith("vqtam "):
@@ -135,7 +188,7 @@ def run_plan(plan, folder: Path) -> subprocess.CompletedProcess:
     plan_file.write_text(json.dumps(plan), encoding="utf-8")
     env = {**os.environ, "MPLBACKEND": "Agg"}
     return subprocess.run(
-        [sys.executable, "-c", RUNNER, str(plan_file)],
+        [sys.executable, "-c", _runner(), str(plan_file)],
         cwd=folder,
         env=env,
         capture_output=True,
@@ -206,3 +259,35 @@ def test_a_failing_block_or_cli_line_is_reported_with_where_and_why(tmp_path):
         [("python", "y = 2", "c.md:1"), ("python", "assert y == 2", "c.md:5")], tmp_path
     )
     assert done.returncode == 0 and done.stdout.strip().endswith("OK 2")  # one namespace
+
+
+def test_a_printed_value_comment_is_checked_to_its_digits():
+    assert printed_matches("completed 0.152 -0.001 True", "completed 0.15234 -0.0012 True")
+    assert not printed_matches("completed 0.50 deg, -0.003 s, True", "completed 0.152 -0.001 True")
+    assert not printed_matches("completed 0.50 -0.003 True", "completed 0.152 -0.001 True")
+    assert printed_matches("6 (300, 6)", "6   (300, 6)")
+    assert not printed_matches("6 (300, 6)", "7 (300, 6)")
+    assert not printed_matches("completed 0.41 deg", "stopped 0.41 deg")
+    assert expectations("x = 1\nprint(x)  # -> 1\n# -> 2\n# plain comment 3") == ["1", "2"]
+
+
+def test_a_block_that_does_not_print_what_its_comment_says_fails(tmp_path):
+    ok = [("python", "print('a', 0.1234)\nprint('b')", "d.md:1", ["a 0.12", "b"])]
+    done = run_plan(ok, tmp_path)
+    assert done.returncode == 0, done.stdout
+    bad = [("python", "print('a', 0.1234)", "d.md:1", ["a 0.13"])]
+    done = run_plan(bad, tmp_path)
+    assert done.returncode == 1 and "does not print `a 0.13`" in done.stdout
+
+
+def test_every_value_comment_in_the_docs_is_a_printed_line_comment():
+    """``# ->`` comments sit in python blocks that print (so the slow test checks them)."""
+    n = 0
+    for path in DOCS:
+        for language, code, line, reason in blocks(path):
+            found = expectations(code)
+            n += len(found)
+            if found:
+                assert language == "python" and reason is None, f"{path.name}:{line}"
+                assert "print(" in code, f"{path.name}:{line}: nothing printed"
+    assert n >= 2
