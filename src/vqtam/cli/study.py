@@ -172,9 +172,15 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     except (OSError, ValueError) as exc:
         raise CLIError(str(exc).replace("report folder", "--out", 1)) from None
     if docs_root is not None:
-        from ..study.docs_blocks import DOCS_NUMBERS, doc_numbers, update_docs, write_numbers
+        from ..study.docs_blocks import (
+            DOCS_NUMBERS,
+            UPDATE_COMMAND,
+            doc_numbers,
+            update_docs,
+            write_numbers,
+        )
 
-        numbers = doc_numbers(claims, None, result, "vqtam paper --update-docs")
+        numbers = doc_numbers(claims, None, result, UPDATE_COMMAND)
         write_numbers(docs_root / DOCS_NUMBERS, numbers)
         changed = update_docs(docs_root, numbers)
         print(

@@ -31,10 +31,12 @@ from typing import Any
 __all__ = [
     "BLOCKS",
     "DOCS_NUMBERS",
+    "UPDATE_COMMAND",
     "check_docs",
     "doc_files",
     "doc_numbers",
     "load_numbers",
+    "numbers_of_run",
     "render",
     "update_docs",
     "update_text",
@@ -43,6 +45,8 @@ __all__ = [
 
 #: Where the numbers the docs quote are committed, relative to the repository root.
 DOCS_NUMBERS = Path("docs") / "study_numbers.json"
+#: The command that writes them (recorded in the file).
+UPDATE_COMMAND = "vqtam paper --update-docs"
 
 _BLOCK = re.compile(
     r"(<!-- vqtam:begin (?P<name>[\w:.-]+) -->\n)(?P<body>.*?)(<!-- vqtam:end (?P=name) -->)",
@@ -86,6 +90,16 @@ def doc_numbers(claims: list, stabilities: dict | None, result: Any, command: st
         "base_seed": getattr(s, "base_seed", None),
         "claims": [_claim_fields(c, _as_dict(st.get(_id(c)))) for c in claims],
     }
+
+
+def numbers_of_run(result: Any, command: str = UPDATE_COMMAND) -> dict:
+    """The docs' numbers of a study result: its claims, their stabilities (as the report)."""
+    from .claims import evaluate_claims
+    from .claims.stability import bootstrap_verdicts
+
+    claims = evaluate_claims(result)
+    st = bootstrap_verdicts(result, claims, int(getattr(result.settings, "n_resamples", 0)))
+    return doc_numbers(claims, {k: v.as_dict() for k, v in st.items()}, result, command)
 
 
 def _id(c: Any) -> str:
