@@ -115,7 +115,8 @@ FIGURES: dict[str, tuple[Any, dict, str, int]] = {
         FR.e4_sigma0,
         {},
         "E4 by the Gaussian's width convention: the bubble (radius 25) against the Gaussian at "
-        "sigma0 25, 12.5 and 8; closed loop and one-step.",
+        "sigma0 25, 14.43 and 12.5 (matched radius, variance, half-width); closed loop and "
+        "one-step.",
         90,
     ),
     "e5_base_joint": (F.e5_base_joint, {}, "Fig. 5b: retrieved vs desired base-joint angle.", 80),

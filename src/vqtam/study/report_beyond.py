@@ -137,7 +137,11 @@ def e8_stretch_section(ctx: Context) -> Section | None:
         "in closed loop for two periods. *Order*: every setpoint nearer the state it "
         "should be than any other; *within tolerance*: also within "
         f"{ORDER_TOLERANCE_FRACTION:.0%} of the smallest distance between states. The "
-        "smallest memory is the one from which every longer memory tried also works.",
+        "smallest memory is the one from which every longer memory tried also works. "
+        "Two teaching protocols: the stretch *taught once* (its recordings reused at the "
+        "second pass, so memories <= L see identical windows there and fail by "
+        "construction; the figure) and *recorded at each pass* (VQTAM only; memories <= L "
+        "really tried, C8 judged here); the table gives both.",
         [
             figs["e8_stretch"],
             table(

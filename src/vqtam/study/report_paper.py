@@ -306,8 +306,10 @@ def e4_epochs(ctx: Context) -> Section:
                     "sigma0 for both neighbourhoods; a Gaussian of width sigma0 reaches "
                     "much less far than a bubble of radius sigma0. Below: the same maps "
                     "read one step ahead from the recorded windows, and the Gaussian "
-                    "trained at sigma0 12.5 and 8 against the bubble's radius 25 (C5's "
-                    "details count the levels, Holm within each reading).",
+                    "trained at the other width conventions (sigma0 14.43: the bubble's "
+                    "variance; 12.5: half its radius) against the bubble's radius 25 (C5's "
+                    "'holds under' gives the verdict under each; its details count the "
+                    "levels, Holm within each reading).",
                     figs["e4_sigma0"],
                     *[
                         table(
