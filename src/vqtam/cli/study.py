@@ -108,6 +108,12 @@ def _cmd_paper(args: argparse.Namespace) -> int:
                 f"--update-docs must name the repository root (README.md and docs/), got "
                 f"{str(docs_root)!r}"
             )
+        from ..study.docs_blocks import check_markers
+
+        try:
+            check_markers(docs_root)
+        except ValueError as exc:
+            raise CLIError(f"--update-docs: {exc}") from None
     if args.dask_scheduler is not None:
         from ..study.sweep import check_scheduler
 

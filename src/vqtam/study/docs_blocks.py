@@ -33,6 +33,7 @@ __all__ = [
     "DOCS_NUMBERS",
     "UPDATE_COMMAND",
     "check_docs",
+    "check_markers",
     "doc_files",
     "doc_numbers",
     "load_numbers",
@@ -236,16 +237,38 @@ def check_docs(root, numbers: dict) -> list[str]:
     return out
 
 
-def update_docs(root, numbers: dict) -> list[Path]:
-    """Rewrite every block of the docs under ``root`` (atomically); the files changed."""
-    changed = []
+def check_markers(root) -> None:
+    """Raise ``ValueError`` naming the file when a doc's markers are unbalanced or unknown."""
     for path in doc_files(root):
         text = path.read_text(encoding="utf-8")
-        new = update_text(text, numbers)
-        if new != text:
-            _atomic_write(path, new)
-            changed.append(path)
-    return changed
+        n_marks, blocks = len(_ANY_MARK.findall(text)), _BLOCK.findall(text)
+        if n_marks != 2 * len(blocks):
+            raise ValueError(
+                f"{path.name}: markers must come in begin/end pairs of one name, got "
+                f"{n_marks} markers for {len(blocks)} blocks"
+            )
+        for name in (m[1] for m in blocks):
+            if not (name.startswith("claim:") or name in BLOCKS):
+                raise ValueError(
+                    f"{path.name}: block must be one of {sorted(BLOCKS)} or claim:ID, got {name!r}"
+                )
+
+
+def update_docs(root, numbers: dict) -> list[Path]:
+    """Rewrite every block of the docs under ``root`` (atomically); the files changed.
+
+    Every file is rendered before any is written, so a bad block changes no file.
+    """
+    check_markers(root)
+    new = {}
+    for path in doc_files(root):
+        text = path.read_text(encoding="utf-8")
+        rendered = update_text(text, numbers)
+        if rendered != text:
+            new[path] = rendered
+    for path, text in new.items():
+        _atomic_write(path, text)
+    return list(new)
 
 
 def _atomic_write(path: Path, text: str) -> None:
@@ -253,6 +276,7 @@ def _atomic_write(path: Path, text: str) -> None:
     try:
         with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
             f.write(text)
+        os.chmod(tmp, path.stat().st_mode & 0o777 if path.exists() else 0o644)
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

@@ -38,6 +38,7 @@ def c8_numbers(tables: dict, settings) -> dict:
     seeds = len({r["seed"] for r in recs})
     return {
         "judged_protocol": judged,
+        "_judged": {"once": "taught once", "each pass": "recorded at each pass"}[judged],
         "once_n_as_predicted": once["n_as_predicted"],
         "once_n_cases": once["n_cases"],
         "_once": _found_text(recs, "VQTAM", "in_order", "once"),
@@ -82,9 +83,9 @@ register(
         numbers=c8_numbers,
         cases=C8_CASES,
         otherwise="not reproduced",
-        otherwise_says="with the stretch {judged_protocol}, a shorter memory suffices in "
+        otherwise_says="with the stretch {_judged}, a shorter memory suffices in "
         "{n_shorter} of {n_cases} cases and a longer one is needed in {n_longer}",
-        measured="stretch taught {judged_protocol}: smallest memory = L + 1 in {n_as_predicted} "
+        measured="stretch {_judged}: smallest memory = L + 1 in {n_as_predicted} "
         "of {n_cases} cases "
         "(smallest memory found per L, memory: cases: {_medians}); smaller in {n_shorter}, "
         "larger in {n_longer}",
@@ -99,7 +100,7 @@ register(
         "the look-up table (stretch taught once) meets the prediction in {table_n_as_predicted} "
         "of {n_cases}.",
         needs=("E8",),
-        protocol="trajectories built in the PUMA's workspace, stretch {judged_protocol}",
+        protocol="trajectories built in the PUMA's workspace, stretch {_judged}",
     ),
     _THRESHOLDS,
 )
