@@ -176,6 +176,28 @@ def test_a_verdict_that_rests_on_one_seed_is_fragile(tiny_study):
     assert bootstrap_verdicts(edited, claims, 0)["C1"].share == 1.0
 
 
+def test_a_second_seed_set_is_recorded_beside_the_bootstrap():
+    from vqtam.study.claims import Claim
+    from vqtam.study.claims.stability import mark_second_seed_set
+
+    def claim(cid, verdict):
+        return Claim(cid, "s", "x", "E", "rule", "m", verdict)
+
+    mine = [claim("C1", "partly"), claim("C5", "reproduced")]
+    mine[0].stability = Stability(1.0, 5, {"partly": 5}).as_dict()
+    mark_second_seed_set(mine, 1, [claim("C1", "partly"), claim("C5", "partly")])
+    assert mine[0].stability["second_seed_set"] == {
+        "base_seed": 1,
+        "verdict": "partly",
+        "same": True,
+    }
+    assert not mine[1].stability["second_seed_set"]["same"]
+    assert stability_text(mine[1].stability) == (
+        "stability not measured; second seed set (base seed 1): partly"
+    )
+    assert stability_text(mine[0].stability).endswith("(base seed 1): same verdict")
+
+
 # ------------------------------------------------------------------ the CLI
 def test_update_docs_is_refused_before_any_work_when_it_cannot_stand(tmp_path, capsys):
     from vqtam.cli import main

@@ -25,7 +25,7 @@ def test_tasks_put_the_long_dynamic_trials_first():
     tasks = build_tasks(StudySettings.tiny())
     # then the short trials of E8 (one plane, one seed) and E9 (four eights, one seed)
     assert [t.label.split()[0] for t in tasks] == (
-        ["dynamic"] * 4 + ["kinematic"] * 8 + ["E8"] + ["E9"] * 4 + ["CTH"] * 4 + ["E1r"] * 8
+        ["dynamic"] * 4 + ["kinematic"] * 8 + ["E8"] + ["E9"] * 4 + ["CTH"] * 4 + ["E1r"] * 4
     )
 
 

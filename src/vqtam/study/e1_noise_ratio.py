@@ -42,7 +42,7 @@ __all__ = [
 #: The grid (degrees per joint): teaching noise of the recording x tracking noise of the loop.
 TEACHING_STDS_DEG = (0.05, 0.5, 2.0)
 TRACKING_STDS_DEG = (0.05, 0.5, 2.0)
-#: Seeds per eight of the grid (full study; ``--quick`` uses its own n_seeds if fewer).
+#: Seeds per eight of the grid in the full study (40 runs per cell; see :func:`study_tasks`).
 N_SEEDS = 10
 
 
@@ -83,13 +83,14 @@ def ratio_unit(
 
 
 def study_tasks(study: Any) -> list[Task]:
-    """The grid's trials inside a study (``min(N_SEEDS, n_seeds)`` seeds per eight)."""
+    """The grid's trials inside a study (``min(N_SEEDS, n_seeds // 2)`` seeds per eight, at
+    least 1: 10 in the full study, 2 with ``--quick``)."""
     from ..robot import EIGHT_NAMES
     from ._extra import as_study_tasks
 
     if not getattr(study, "each_pass", True):
         return []
-    n = min(N_SEEDS, study.n_seeds)
+    n = min(N_SEEDS, max(1, study.n_seeds // 2))  # full 10, --quick 2: its time budget
     return as_study_tasks(
         "E1_ratio",
         [

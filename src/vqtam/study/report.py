@@ -245,7 +245,7 @@ def write_study_report(
         the figures) and ``report (write)`` (measured after the report is written, so not in
         it).
     """
-    from .claims.stability import bootstrap_verdicts
+    from .claims.stability import bootstrap_verdicts, mark_second_seed_set
 
     timings = dict(timings or {})
     t0 = time.perf_counter()
@@ -256,14 +256,7 @@ def write_study_report(
     for c in claims:
         c.stability = stability[c.id].as_dict() if c.id in stability else {}
     if second is not None:
-        other = {c.id: c.verdict for c in second[1]}
-        for c in claims:
-            v = other.get(c.id, "")
-            c.stability["second_seed_set"] = {
-                "base_seed": int(second[0]),
-                "verdict": v,
-                "same": v == c.verdict,
-            }
+        mark_second_seed_set(claims, *second)
     timings["verdict stability"] = time.perf_counter() - t_st
     figs = build_figures(result, n_jobs)
     timings["figures and claims"] = time.perf_counter() - t0

@@ -29,6 +29,7 @@ __all__ = [
     "N_RESAMPLES",
     "Stability",
     "bootstrap_verdicts",
+    "mark_second_seed_set",
     "resample_tables",
     "stability_text",
 ]
@@ -179,6 +180,18 @@ def bootstrap_verdicts(
             flip_reading=readings[s.id].get(flips, ""),
         )
     return out
+
+
+def mark_second_seed_set(claims: list[Claim], base_seed: int, other: list[Claim]) -> None:
+    """Record in each claim's ``stability`` whether the second seed set gives its verdict."""
+    verdicts = {c.id: c.verdict for c in other}
+    for c in claims:
+        v = verdicts.get(c.id, "")
+        c.stability["second_seed_set"] = {
+            "base_seed": int(base_seed),
+            "verdict": v,
+            "same": v == c.verdict,
+        }
 
 
 def stability_text(st: Stability | dict | None) -> str:
