@@ -26,11 +26,11 @@ _READING_TITLES = {
 def e3_readings(result: Any):
     """E3: NRMSE against the variance for each reading, three methods, same draws."""
     from .claims.common import smallest_spacing_deg
-    from .claims.noise import NOISE_SPACING_FRACTION
+    from .claims.noise import judged_max_variance, noise_norm_deg
 
     tables = [k for k in _READING_TITLES if result.tables.get(k)]
     spacing = smallest_spacing_deg()
-    judged = (NOISE_SPACING_FRACTION * spacing) ** 2
+    judged = judged_max_variance(spacing)
     fig = _figure((min(7.2, 2.4 * len(tables) + 0.3), 3.0))
     axes = np.atleast_1d(fig.subplots(1, len(tables), sharey=True))
     for ax, table in zip(axes, tables, strict=True):
@@ -47,10 +47,10 @@ def e3_readings(result: Any):
                     color,
                     method,
                 )
-        _sqrt_axis(ax, levels, lambda v: f"{np.sqrt(v) / spacing:.2f}")
+        _sqrt_axis(ax, levels, lambda v: f"{noise_norm_deg(v) / spacing:.2f}")
         ax.axvline(judged, color="0.4", ls="--", lw=0.8)
         ax.set_title(_READING_TITLES[table], fontsize=7.5)
-        ax.set_xlabel("variance sigma^2 (deg^2, sqrt axis)\n2nd line: std / state spacing")
+        ax.set_xlabel("variance sigma^2 (deg^2, sqrt axis)\n2nd line: noise norm / state spacing")
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("NRMSE of the setpoints (deg)")
     axes[0].legend(frameon=False, loc="upper left")

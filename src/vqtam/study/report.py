@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from ..report import Figure, Section, write_report
-from . import e8_stretch, e9_recovery, figure_style
+from . import e1_noise_ratio, e8_stretch, e9_recovery, figure_style
 from . import figures as F
 from . import figures_readings as FR
 from . import report_beyond as B
@@ -89,6 +89,13 @@ FIGURES: dict[str, tuple[Any, dict, str, int]] = {
         figure_style.DPI,
     ),
     "e2_memory": (F.e2_memory, {}, "Fig. 4a: NRMSE against the memory order.", figure_style.DPI),
+    "e1_noise_ratio": (
+        e1_noise_ratio.ratio_figure,
+        {},
+        "E1r: memory 1 with the crossing recorded at each pass, runs in the eight's sequence "
+        "against the teaching noise of the recording and the tracking noise of the loop.",
+        figure_style.DPI,
+    ),
     "e3_noise": (
         F.e3_noise,
         {},
@@ -100,9 +107,9 @@ FIGURES: dict[str, tuple[Any, dict, str, int]] = {
         FR.e3_readings,
         {},
         "E3's three readings on the same draws, square-root variance axis (tick labels: the "
-        "variance in deg^2, and on their second line the noise std as a fraction of the "
-        "smallest distance between states; unlabelled ticks: the grid's other variances; "
-        "dashed: the edge of C3's judged range).",
+        "variance in deg^2, and on their second line the 6-joint noise norm sigma sqrt(6) as a "
+        "fraction of the smallest distance between states; unlabelled ticks: the grid's other "
+        "variances; dashed: the edge of C3's judged range).",
         figure_style.DPI,
     ),
     "e4_epochs": (F.e4_epochs, {}, "Fig. 5a: NRMSE against training epochs.", figure_style.DPI),
@@ -110,7 +117,8 @@ FIGURES: dict[str, tuple[Any, dict, str, int]] = {
         FR.e4_sigma0,
         {},
         "E4 by the Gaussian's width convention: the bubble (radius 25) against the Gaussian at "
-        "sigma0 25, 12.5 and 8; closed loop and one-step.",
+        "sigma0 25, 14.43 and 12.5 (matched radius, variance, half-width); closed loop and "
+        "one-step.",
         figure_style.DPI,
     ),
     "e5_base_joint": (
@@ -151,7 +159,15 @@ FIGURES: dict[str, tuple[Any, dict, str, int]] = {
 
 # Two groups of about equal rendering time (measured), one per worker process.
 _GROUPS = (
-    ("e1_paths", "e4_epochs", "e2_memory", "e3_noise", "e4_sigma0", "e8_stretch"),
+    (
+        "e1_paths",
+        "e4_epochs",
+        "e2_memory",
+        "e3_noise",
+        "e4_sigma0",
+        "e8_stretch",
+        "e1_noise_ratio",
+    ),
     (
         "e1_states_m2",
         "e1_states_m1",
@@ -214,6 +230,7 @@ def write_study_report(
     command: str = "vqtam paper",
     timings: dict[str, float] | None = None,
     n_jobs: int = 1,
+    second: tuple[int, list[Claim]] | None = None,
 ) -> tuple[Path, list[Claim], dict[str, float]]:
     """Evaluate the claims, draw the figures and write the report folder atomically.
 
@@ -227,6 +244,9 @@ def write_study_report(
         Wall times (s) measured before the report (e.g. start-up, trials), shown in it.
     n_jobs : int, default=1
         Processes that draw and render the figures (joblib).
+    second : (base_seed, claims), optional
+        The claims of the same study on a second seed set: each verdict's stability then
+        records whether that set gives the same verdict (``second_seed_set``).
 
     Returns
     -------
@@ -237,9 +257,19 @@ def write_study_report(
         the figures) and ``report (write)`` (measured after the report is written, so not in
         it).
     """
+    from .claims.stability import bootstrap_verdicts, mark_second_seed_set
+
     timings = dict(timings or {})
     t0 = time.perf_counter()
     claims = evaluate_claims(result)
+    t_st = time.perf_counter()
+    n_resamples = int(getattr(result.settings, "n_resamples", 0))
+    stability = bootstrap_verdicts(result, claims, n_resamples)
+    for c in claims:
+        c.stability = stability[c.id].as_dict() if c.id in stability else {}
+    if second is not None:
+        mark_second_seed_set(claims, *second)
+    timings["verdict stability"] = time.perf_counter() - t_st
     figs = build_figures(result, n_jobs)
     timings["figures and claims"] = time.perf_counter() - t0
     sections = build_sections(result, claims, figs, command=command, timings=timings)
@@ -254,6 +284,7 @@ def write_study_report(
                 "details": c.details,
                 "reading": c.reading,
                 "protocol": c.protocol,
+                "stability": c.stability,
                 "numbers": c.numbers,
             }
             for c in claims

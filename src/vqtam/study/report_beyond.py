@@ -143,7 +143,11 @@ def e8_stretch_section(ctx: Context) -> Section | None:
         "in closed loop for two periods. *Order*: every setpoint nearer the state it "
         "should be than any other; *within tolerance*: also within "
         f"{ORDER_TOLERANCE_FRACTION:.0%} of the smallest distance between states. The "
-        "smallest memory is the one from which every longer memory tried also works.",
+        "smallest memory is the one from which every longer memory tried also works. "
+        "Two teaching protocols: the stretch *taught once* (its recordings reused at the "
+        "second pass, so memories <= L see identical windows there and fail by "
+        "construction; the figure) and *recorded at each pass* (VQTAM only; memories <= L "
+        "really tried, C8 judged here); the table gives both.",
         [
             figs["e8_stretch"],
             table(
@@ -186,7 +190,9 @@ def e9_recovery_section(ctx: Context) -> Section | None:
 
 
 def claims_section(ctx: Context) -> Section:
-    """Every claim with its rule, reading and measured figures."""
+    """Every claim with its rule, reading, stability and measured figures."""
+    from .claims.stability import stability_text
+
     claims = ctx.claims
     claim_items = []
     for c in claims:
@@ -197,6 +203,7 @@ def claims_section(ctx: Context) -> Section:
             + (f", under: {c.protocol}" if c.protocol else "")
             + f". **Rule**: {c.rule}\n\n"
             + (f"**Verdict**: {c.verdict}: {c.reading}\n\n" if c.reading else "")
+            + (f"**Stability**: {stability_text(c.stability)}\n\n" if c.stability else "")
             + f"**Measured**: {c.measured}\n\n{c.details}"
         )
     return Section("Claims, rules and verdicts", "", claim_items)

@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from ..report import Section
-from . import summary
+from . import e1_noise_ratio, summary
 from .claims import RELIABLE
 from .protocol import ORDER_TOLERANCE_FRACTION, order_tolerance
 from .report_tables import Context, bubble_minus_gaussian, headline_rows, pooled, table
@@ -181,6 +181,19 @@ def e2_memory(ctx: Context) -> Section:
                         pooled(summary.e2_rows(t, "E2_each_pass")),
                         caption="Crossing recorded at each pass, pooled over the eights",
                     ),
+                    *(
+                        [
+                            figs["e1_noise_ratio"],
+                            table(
+                                "e1_noise_ratio",
+                                e1_noise_ratio.cells(t["E1_ratio"]),
+                                caption="Memory 1, crossing recorded at each pass: runs in "
+                                "sequence by teaching / tracking noise (E1r)",
+                            ),
+                        ]
+                        if t.get("E1_ratio") and "e1_noise_ratio" in figs
+                        else []
+                    ),
                 ]
                 if t.get("E2_each_pass")
                 else []
@@ -293,8 +306,10 @@ def e4_epochs(ctx: Context) -> Section:
                     "sigma0 for both neighbourhoods; a Gaussian of width sigma0 reaches "
                     "much less far than a bubble of radius sigma0. Below: the same maps "
                     "read one step ahead from the recorded windows, and the Gaussian "
-                    "trained at sigma0 12.5 and 8 against the bubble's radius 25 (C5's "
-                    "details count the levels, Holm within each reading).",
+                    "trained at the other width conventions (sigma0 14.43: the bubble's "
+                    "variance; 12.5: half its radius) against the bubble's radius 25 (C5's "
+                    "'holds under' gives the verdict under each; its details count the "
+                    "levels, Holm within each reading).",
                     figs["e4_sigma0"],
                     *[
                         table(

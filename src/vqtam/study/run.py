@@ -14,7 +14,7 @@ import time
 from dataclasses import dataclass, field
 
 from .._validation import check_int
-from . import budget, e8_stretch, e9_recovery
+from . import budget, cth_rule, e1_noise_ratio, e8_stretch, e9_recovery
 from .experiments import UNIT_TABLES, dynamic_unit, kinematic_unit
 from .precompile import GROUPS, compile_group
 from .settings import StudySettings
@@ -34,7 +34,9 @@ TIMING_FIELDS = ("fit_s", "step_s")
 
 #: Tables whose every field is a function of the settings and seeds alone.
 DETERMINISTIC_TABLES = tuple(
-    t for t in (*UNIT_TABLES, "E6_robot", "settle_check", "E8", "E9") if t != "E7"
+    t
+    for t in (*UNIT_TABLES, "E6_robot", "settle_check", "E8", "E9", "CTH_rule", "E1_ratio")
+    if t != "E7"
 )
 
 
@@ -77,7 +79,8 @@ class StudyResult:
 
 def build_tasks(settings: StudySettings) -> list[Task]:
     """The trials of a study: the dynamic ones (longest) first, then one per (eight, seed),
-    then the short trials of E8 (one per plane and seed) and E9 (one per eight and seed)."""
+    then the short trials of E8 (one per plane and seed), E9 (one per eight and seed) and
+    the CTH-rule check (one per eight, :mod:`vqtam.study.cth_rule`)."""
     from ..robot import EIGHT_NAMES
 
     tasks = []
@@ -103,6 +106,8 @@ def build_tasks(settings: StudySettings) -> list[Task]:
     for name, extra in (
         ("E8 stretch", e8_stretch.study_tasks(settings)),
         ("E9 recovery", e9_recovery.study_tasks(settings)),
+        ("CTH rule", cth_rule.study_tasks(settings)),
+        ("E1r noise ratio", e1_noise_ratio.study_tasks(settings)),
     ):
         tasks += [Task(budget.timed(name, t.fn), t.kwargs, t.label) for t in extra]
     return tasks
@@ -198,7 +203,17 @@ def run_study(
             bar.close()
     compute_s = time.perf_counter() - t0
     tables: dict[str, list[dict]] = {
-        k: [] for k in (*UNIT_TABLES, "E6_robot", "settle_check", "E8", "E9", "budget")
+        k: []
+        for k in (
+            *UNIT_TABLES,
+            "E6_robot",
+            "settle_check",
+            "E8",
+            "E9",
+            "CTH_rule",
+            "E1_ratio",
+            "budget",
+        )
     }
     traces: dict[str, dict] = {}
     for res in warm:

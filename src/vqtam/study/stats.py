@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -34,7 +35,13 @@ def mean_ci(values: Sequence[float], level: float = 0.95) -> tuple[float, float,
     if n == 1:
         return mean, 0.0, 1
     sem = float(v.std(ddof=1)) / np.sqrt(n)
-    return mean, float(_stats.t.ppf(0.5 + level / 2.0, n - 1) * sem), n
+    return mean, float(_t_quantile(0.5 + level / 2.0, n - 1) * sem), n
+
+
+@lru_cache(maxsize=256)
+def _t_quantile(q: float, dof: int) -> float:
+    """Student t quantile (cached: the bootstrap of the verdicts asks for the same few)."""
+    return float(_stats.t.ppf(q, dof))
 
 
 def group_summary(
@@ -90,16 +97,19 @@ def paired_differences(
     ndarray, shape (n_pairs,)
         In first-seen order of the pairs; runs present for only one condition are dropped.
     """
-    where = where or {}
+    where = list((where or {}).items())
     va: dict[tuple, float] = {}
     vb: dict[tuple, float] = {}
     for r in records:
-        if any(r.get(k) != v for k, v in where.items()):
+        f = r[field]
+        if f != a and f != b:  # the cheap test first: most records are of other conditions
+            continue
+        if where and any(r.get(k) != v for k, v in where):
             continue
         key = tuple(r[k] for k in pair_by)
-        if r[field] == a:
+        if f == a:
             va[key] = float(r[value])
-        elif r[field] == b:
+        else:
             vb[key] = float(r[value])
     return np.array([va[k] - vb[k] for k in va if k in vb], dtype=float)
 

@@ -18,6 +18,9 @@ RELIABLE = 0.95
 #: C1: memory 1 fails "by retracing half" when at least this share of its runs retrace one
 #: whole lobe (crossing, 1, 2, 3, crossing or crossing, 5, 6, 7, crossing) and no more.
 HALF_SHARE = 0.5
+#: C1: memory 1 "reproduces the eight" only when its runs in sequence are significantly more
+#: than a random choice of lobe at each crossing would give (one-sided binomial test, this level).
+CHANCE_LEVEL = 0.05
 #: C2: the spread of the NRMSE over memories >= 2, as a fraction of the drop from 1 to 2.
 FLAT_SPREAD = 0.10
 FLAT_SPREAD_PARTLY = 0.50
@@ -31,6 +34,7 @@ PROTOCOLS = {
 _THRESHOLDS = {
     "RELIABLE": RELIABLE,
     "HALF_SHARE": HALF_SHARE,
+    "CHANCE_LEVEL": CHANCE_LEVEL,
     "FLAT_SPREAD": FLAT_SPREAD,
     "FLAT_SPREAD_PARTLY": FLAT_SPREAD_PARTLY,
 }
@@ -59,6 +63,30 @@ def failure_mode(r: dict) -> str:
 MODES = ("whole", "all states, lobes at random", "half", "blend, stall", "blend, lobes", "other")
 
 
+def crossing_decisions(n_steps: int, lobe: int = 4) -> int:
+    """Setpoints of a closed-loop run that leave the crossing: a lobe must be chosen there.
+
+    The run starts at the crossing (state 0) and setpoint j calls for state j + 1, so the
+    setpoints j = 0, 4, 8, ... (the crossing's successors 1 and 5) are the choices: 4 in the
+    study's 16 setpoints (two laps), so a random lobe choice is in sequence with chance 1/16.
+    """
+    return len(range(0, int(n_steps), int(lobe)))
+
+
+def chance_in_sequence(n_steps: int) -> float:
+    """Chance that a run picking a lobe at random (1/2) at each crossing is in sequence."""
+    return 0.5 ** crossing_decisions(n_steps)
+
+
+def binomial_above(k: int, n: int, p0: float) -> float:
+    """One-sided binomial p-value P(X >= k) for X ~ Binomial(n, p0) (1.0 when n = 0)."""
+    if n <= 0 or k <= 0:
+        return 1.0
+    from scipy.stats import binom
+
+    return float(binom.sf(k - 1, n, p0))
+
+
 def c1_numbers(tables: dict, settings, table: str = "E2") -> dict:
     """C1's named numbers from one protocol's E2 table."""
     e2 = tables[table]
@@ -80,18 +108,30 @@ def c1_numbers(tables: dict, settings, table: str = "E2") -> dict:
     how = ", ".join(f"{_MODE_WORDS[k]} in {v}" for k, v in fails) or "none"
     main = max(fails, key=lambda kv: kv[1])[0] if fails else "whole"
     others = max((v for k, v in fails if not k.startswith("blend")), default=0)
+    n_steps = int(getattr(settings, "n_steps", 16))
+    p0 = chance_in_sequence(n_steps)
+    p_above = binomial_above(modes["whole"], n1, p0)
     main_words = (
         f"a blend at the crossing ({blend} of {n1} runs: stalling in {modes['blend, stall']}, "
         f"lobe states out of order in {modes['blend, lobes']})"
         if blend and blend >= others
         else _MODE_WORDS[main]
     )
+    ratio = (
+        _ratio_numbers(tables.get("E1_ratio") or []) if table == "E2_each_pass" else {"_ratio": ""}
+    )
     return {
+        **ratio,
         "protocol": PROTOCOLS[table],
         "memory2_whole_share_per_eight": m2_share,
         "memory2_min_share": min(m2_share.values()) if m2_share else 0.0,
         "memory1_runs": n1,
         "memory1_whole_runs": modes["whole"],
+        "crossing_decisions": crossing_decisions(n_steps),
+        "chance_in_sequence": p0,
+        "chance_runs": p0 * n1,
+        "p_above_chance": p_above,
+        "memory1_above_chance": bool(n1 > 0 and p_above < CHANCE_LEVEL),
         "memory1_all_states_runs": modes["whole"] + modes["all states, lobes at random"],
         "memory1_half_runs": modes["half"],
         "memory1_blend_runs": blend,
@@ -105,6 +145,36 @@ def c1_numbers(tables: dict, settings, table: str = "E2") -> dict:
         "_main": main_words,
         "_nr1": fmt(*mci(r["nrmse_setpoints"] for r in m1)),
         "_nr2": fmt(*mci(r["nrmse_setpoints"] for r in m2)),
+    }
+
+
+def _ratio_numbers(records: list) -> dict:
+    """C1p against the teaching / tracking noise ratio (E1r), and the headline's argument."""
+    from ..e1_noise_ratio import cells
+
+    if not records:
+        return {"_ratio": "the noise-ratio grid (E1r) did not run"}
+    cs = cells(records)
+    word = lambda c: (  # noqa: E731
+        f"{c['teaching_std_deg']:g}/{c['tracking_std_deg']:g} deg: {c['in_sequence']} of "
+        f"{c['runs']}"
+    )
+    low = min(cs, key=lambda c: c["ratio"])
+    high = max(cs, key=lambda c: c["ratio"])
+    diag = [c for c in cs if c["ratio"] == 1.0]
+    return {
+        "ratio_cells": cs,
+        "_ratio": "Against the noise ratio (E1r: memory 1, crossing recorded at each pass, "
+        "teaching / tracking noise per joint): "
+        + "; ".join(word(c) for c in cs)
+        + f". The outcome follows the ratio, not the size: from {word(low)} (ratio "
+        f"{low['ratio']:g}) to {word(high)} (ratio {high['ratio']:g}); at ratio 1 "
+        + ", ".join(word(c) for c in diag)
+        + ". So no noise size makes either protocol the paper's; the headline C1 takes the "
+        "crossing taught once because the paper's own explanation of Fig. 3b (the map must "
+        "see the crossing as one state, and only the last state tells the route) needs the "
+        "two passes to be one state, i.e. the ratio's limit 0, where the grid's smallest ratio "
+        "points.",
     }
 
 
@@ -131,10 +201,14 @@ def _c1(table: str, cid: str) -> ClaimSpec:
                 "not reproduced",
                 "memory 2 reproduces the whole eight in fewer than 50 % of the runs on some "
                 "eight, or memory 1 reproduces it (every setpoint in the eight's sequence) in "
-                "some run",
-                lambda n: n["memory2_min_share"] < 0.5 or n["memory1_whole_runs"] > 0,
+                "significantly more runs than a random choice of lobe at each of the "
+                "{crossing_decisions} crossings of a run would (chance {chance_in_sequence:.3g}, "
+                "{chance_runs:.1f} of {memory1_runs} runs; one-sided binomial test at "
+                "{CHANCE_LEVEL:.0%})",
+                lambda n: n["memory2_min_share"] < 0.5 or n["memory1_above_chance"],
                 says="memory 1 reproduces the whole eight in sequence in {memory1_whole_runs} "
-                "of {memory1_runs} runs",
+                "of {memory1_runs} runs (chance {chance_runs:.1f}, binomial p "
+                "{p_above_chance:.2g})",
             ),
             Case(
                 "reproduced",
@@ -148,16 +222,11 @@ def _c1(table: str, cid: str) -> ClaimSpec:
                 says="memory 1 retraces half of the eight (one lobe) in {memory1_half_runs} of "
                 "{memory1_runs} runs",
             ),
-            Case(
-                "partly",
-                "memory 1 never reproduces the whole eight (but fails otherwise than by "
-                "retracing half, or memory 2 is not reliable on every eight)",
-                lambda n: n["memory1_whole_runs"] == 0,
-                says="memory 1 fails, but by {_main}, not by retracing half "
-                "({memory1_half_runs} of {memory1_runs} runs retrace one lobe)",
-            ),
         ),
-        otherwise="not reproduced",
+        otherwise="partly",
+        otherwise_says="memory 1 fails (in sequence in {memory1_whole_runs} of "
+        "{memory1_runs} runs, not above chance), but by {_main}, not by retracing half "
+        "({memory1_half_runs} of {memory1_runs} runs retrace one lobe)",
         measured="memory 2: whole eight in {_m2_range} of the runs on each eight, NRMSE "
         "{_nr2}; memory 1: all 7 states in order in {memory1_all_states_runs} of "
         "{memory1_runs} runs, the whole eight in sequence in {memory1_whole_runs}; how it "
@@ -167,7 +236,7 @@ def _c1(table: str, cid: str) -> ClaimSpec:
         "half, Fig. 3b); a blend = neither successor of the crossing (state 1 or 5) ever "
         "reached: the neuron that wins at the crossing is trained towards both successors and "
         "answers their blend; after it the run stalls near the crossing or visits lobe states "
-        "out of order. At most {memory1_max_in_order} of 7 states in order.",
+        "out of order. At most {memory1_max_in_order} of 7 states in order. {_ratio}",
         needs=(table,),
         protocol="{protocol}",
     )
