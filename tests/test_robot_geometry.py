@@ -301,8 +301,8 @@ def test_a_ball_on_the_gripper_path_between_two_states_stops_the_run_before_cont
     ball, a, b = gripper_ball()
 
     def plant():
-        if plant_kind == "kinematic":
-            return KinematicPuma(0.0)
+        if plant_kind == "kinematic":  # at the start: the move there is swept-checked too
+            return KinematicPuma(0.0, q0=EIGHT.cycle[0])
         return DynamicPuma(q0=EIGHT.cycle[0], record=True, settle_time=0.3)
 
     old = plant()

@@ -201,7 +201,7 @@ def test_a_stop_signal_holds_the_arm_and_writes_the_log(sig, model_file, tmp_pat
     log_path = tmp_path / "run.csv"
     cli = "import sys; from vqtam.cli import main; sys.exit(main())"
     argv = [sys.executable, "-c", cli, "reproduce", str(model_file), "-o", str(log_path)]
-    argv += ["--plant", "dynamic", "--settle-time", "0.01", "--steps", "200000"]
+    argv += ["--plant", "dynamic", "--settle-time", "0.3", "--steps", "200000"]
     proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     journal = journal_path(log_path)
     deadline = time.monotonic() + 120
