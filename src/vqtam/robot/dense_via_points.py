@@ -1,7 +1,8 @@
 """``mode="via_points"`` of :func:`vqtam.robot.reproduce_dense`: via points, jtraj between.
 
 The model predicts a via point every ``via_period`` seconds (and one more, fed back, for the
-velocity there); the toolbox's ``jtraj`` (a quintic) joins the segment's start to it at the
+velocity there); the toolbox's ``jtraj`` (a quintic, in the fixed order of
+:func:`vqtam.robot.quintic.jtraj`) joins the segment's start to it at the
 control rate (:data:`INTERPOLATIONS`, :data:`SEGMENT_STARTS`; the reasons are in the docstring
 of :mod:`vqtam.robot.dense`).
 """
@@ -10,14 +11,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from .quintic import jtraj
 from .reference import ControlRate
 
 __all__ = ["INTERPOLATIONS", "SEGMENT_STARTS", "ViaPoints"]
 
 
 def _segment_jtraj(q0, qd0, p1, p2, n, dt, rest=False):
-    from roboticstoolbox import jtraj
-
     t = np.arange(n + 1) * dt
     if rest:
         tr = jtraj(q0, p1, t)

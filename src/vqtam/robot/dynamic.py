@@ -12,7 +12,9 @@ viscous and Coulomb friction; for :class:`DynamicArm` any model or name of
 evaluated by its recursive Newton-Euler code (``rne``, the C implementation): M(q) column by
 column from unit accelerations without gravity and velocity, as the toolbox's ``inertia`` does,
 and the rest from one call at zero acceleration, as its ``accel`` does. The accelerations are
-integrated by semi-implicit Euler at a fixed step ``dt`` (1 ms), which handles the Coulomb
+solved for by :func:`vqtam.robot.small_solve.solve_small` (LAPACK's algorithm in one fixed
+order, so the run is the same on every machine) and integrated by semi-implicit Euler at a fixed
+step ``dt`` (1 ms), which handles the Coulomb
 friction's discontinuity that makes the toolbox's variable-step ``fdyn`` crawl.
 
 A joint whose model has no rotor inertia (motor inertia times gear ratio squared is zero, as in
@@ -27,7 +29,8 @@ masses and inertias, no friction), while the simulated arm carries the parametri
 - ``"pd_gravity"``: tau = Kp (q_r - q) + Kd (qd_r - qd) + g0(q).
 
 Each :meth:`DynamicPuma.command` moves the reference from the previous setpoint to the new one
-along the toolbox's quintic ``jtraj`` during ``move_fraction * settle_time`` and holds it for the
+along the toolbox's quintic ``jtraj`` (:func:`vqtam.robot.quintic.jtraj`, the same in a fixed
+order) during ``move_fraction * settle_time`` and holds it for the
 rest of ``settle_time``; the measurement is the state at the end. With ``settle_time = dt`` a
 command is one control step, a step reference without velocity feedforward.
 
@@ -53,6 +56,7 @@ from .rigid_body import (  # perturbed_*: re-exported, their home before the spl
     perturbed_arm,
     perturbed_puma560,
 )
+from .small_solve import solve_small
 
 __all__ = ["CONTROLLERS", "DynamicArm", "DynamicPuma", "perturbed_arm", "perturbed_puma560"]
 
@@ -277,7 +281,7 @@ class DynamicArm(PhysicsPlant):
         if n_move <= 1:
             qr[:] = q_to
         else:
-            from roboticstoolbox import jtraj
+            from .quintic import jtraj
 
             # with a time vector jtraj scales by its last value, T = n_move * dt
             traj = jtraj(q_from, q_to, np.arange(1, n_move + 1) * self.dt)
@@ -295,7 +299,7 @@ class DynamicArm(PhysicsPlant):
         zeros6 = np.zeros(self._n)
         ct = self.controller == "computed_torque"
         rec = np.empty((len(qr), self._n)) if self.record else None
-        solve = np.linalg.solve
+        solve = solve_small  # fixed order: np.linalg.solve's LAPACK differs by CPU
         with np.errstate(over="ignore", invalid="ignore"):
             for k in range(len(qr)):
                 e = qr[k] - q

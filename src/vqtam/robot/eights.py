@@ -24,9 +24,11 @@ The tool keeps the orientation of the toolbox's nominal pose ``qn`` (approach al
 joint angles come from the toolbox's analytic ``ikine_a`` on one branch (``"ruf"``: right arm,
 elbow up, the wrist branch that contains ``qn``), each angle moved by multiples of 2 pi to stay
 inside the joint limits and continuous along the eight; ``ikine_a`` ignores the limits, so
-every state is checked with the toolbox's ``islimit`` with a margin. The eights move the first
-three joints by 15-45 degrees, so the two successors of the crossing are far apart in joint
-space and a memory of one state cannot tell the lobes apart (the paper's Fig. 3b).
+every state is checked with the toolbox's ``islimit`` with a margin. That IK multiplies 4 x 4
+transforms in BLAS, whose last bits depend on the CPU, so its result was computed once and is
+shipped (:mod:`vqtam.robot.eights_joints`; :func:`solve_eight` solves it again). The eights
+move the first three joints by 15-45 degrees, so the two successors of the crossing are far
+apart in joint space and a memory of one state cannot tell the lobes apart (the paper's Fig. 3b).
 """
 
 from __future__ import annotations
@@ -38,7 +40,15 @@ import numpy as np
 
 from .._validation import check_array, check_choice, check_real
 
-__all__ = ["EIGHT_NAMES", "IK_CONFIG", "Eight", "figure_eights", "get_eight", "unwrap_into_limits"]
+__all__ = [
+    "EIGHT_NAMES",
+    "IK_CONFIG",
+    "Eight",
+    "figure_eights",
+    "get_eight",
+    "solve_eight",
+    "unwrap_into_limits",
+]
 
 #: Names of the four eights, in the order of :func:`figure_eights`.
 EIGHT_NAMES = ("vertical_gerono", "horizontal_bernoulli", "sagittal_gerono", "saddle_3d")
@@ -237,7 +247,8 @@ class Eight:
         method: str = "jtraj",
         tacc: float = 0.2,
     ) -> np.ndarray:
-        """The eight at control rate, built with the toolbox's trajectory generators.
+        """The eight at control rate, by the toolbox's trajectory generators (their fixed-order
+        twins of :mod:`vqtam.robot.quintic`, the same on every machine).
 
         Parameters
         ----------
@@ -258,7 +269,7 @@ class Eight:
             Radians; closed (the last sample equals the first state). With ``"jtraj"``,
             rows k * round(segment_time / dt) are the 9 states.
         """
-        import roboticstoolbox as rtb
+        from .quintic import jtraj, mstraj
 
         check_choice(method, "method", ("jtraj", "mstraj"))
         dt = check_real(dt, "dt", low=0.0, low_open=True)
@@ -268,15 +279,11 @@ class Eight:
             t = np.arange(n + 1) * dt
             parts = [self.joints[0][None, :]]
             for a, b in zip(self.joints[:-1], self.joints[1:], strict=True):
-                parts.append(rtb.jtraj(a, b, t).q[1:])
+                parts.append(jtraj(a, b, t).q[1:])
             return np.vstack(parts)
         tacc = check_real(tacc, "tacc", low=0.0, high=segment_time)
-        traj = rtb.mstraj(
-            self.joints[1:],
-            dt=dt,
-            tacc=tacc,
-            tsegment=[segment_time] * (self.n_states - 1),
-            q0=self.joints[0],
+        traj = mstraj(
+            self.joints[1:], dt, tacc, [segment_time] * (self.n_states - 1), self.joints[0]
         )
         q = np.vstack([self.joints[0][None, :], traj.q])
         q[-1] = self.joints[0]
@@ -299,9 +306,24 @@ def unwrap_into_limits(q: np.ndarray, previous: np.ndarray, qlim: np.ndarray) ->
     return unwrap_angles(q, previous, lo, hi, np.ones(len(q), dtype=bool))
 
 
-def _solve(name: str, description: str, cycle_points: np.ndarray) -> Eight:
+def _ik_joints(cycle_points: np.ndarray, R: np.ndarray, robot) -> np.ndarray:
+    """The 8 states of one cycle by the toolbox's ``ikine_a``, unwrapped into the limits."""
     from spatialmath import SE3
 
+    qlim = np.array(robot.qlim, dtype=float)
+    sol = robot.ikine_a(np.array([SE3.Rt(R, p).A for p in cycle_points]), config=IK_CONFIG)
+    if not sol.success:
+        raise RuntimeError(f"ikine_a failed ({sol.reason})")
+    q = np.array(sol.q, dtype=float)
+    prev = np.array(robot.qn, dtype=float)
+    for k in range(_N_CYCLE):
+        q[k] = unwrap_into_limits(q[k], prev, qlim)
+        prev = q[k]
+    return q
+
+
+def _solve(name: str, description: str, cycle_points: np.ndarray, ik: bool = False) -> Eight:
+    from .eights_joints import EIGHT_JOINTS
     from .kinematics import ee_positions, puma560
 
     robot = puma560()
@@ -309,15 +331,13 @@ def _solve(name: str, description: str, cycle_points: np.ndarray) -> Eight:
     qlim = np.array(robot.qlim, dtype=float)
     cycle_points = cycle_points.copy()
     cycle_points[_CROSSING[1]] = cycle_points[_CROSSING[0]]
-    poses = np.array([SE3.Rt(R, p).A for p in cycle_points])
-    sol = robot.ikine_a(poses, config=IK_CONFIG)
-    if not sol.success:
-        raise RuntimeError(f"eight {name!r}: ikine_a failed ({sol.reason})")
-    q = np.array(sol.q, dtype=float)
-    prev = np.array(robot.qn, dtype=float)
-    for k in range(_N_CYCLE):
-        q[k] = unwrap_into_limits(q[k], prev, qlim)
-        prev = q[k]
+    if ik:
+        try:
+            q = _ik_joints(cycle_points, R, robot)
+        except RuntimeError as exc:
+            raise RuntimeError(f"eight {name!r}: {exc}") from None
+    else:  # the same, computed once and shipped: the IK's last bits depend on the CPU's BLAS
+        q = np.array(EIGHT_JOINTS[name][:_N_CYCLE], dtype=float)
     q[_CROSSING[1]] = q[_CROSSING[0]]  # one solution for the crossing, used twice
     joints = np.vstack([q, q[:1]])
     points = np.vstack([cycle_points, cycle_points[:1]])
@@ -337,6 +357,18 @@ def _solve(name: str, description: str, cycle_points: np.ndarray) -> Eight:
     return Eight(name, description, joints, points, R)
 
 
+def solve_eight(name: str) -> Eight:
+    """The eight ``name`` solved afresh by the toolbox's ``ikine_a`` (not the shipped joints).
+
+    :func:`figure_eights` gives the joints of :mod:`vqtam.robot.eights_joints`, this very
+    computation done once: ``ikine_a`` multiplies transforms in BLAS, so its last bits depend on
+    the CPU. The two agree within 1e-12 rad (``tests/test_robot_eights.py``).
+    """
+    check_choice(name, "eight", EIGHT_NAMES)
+    desc, pts = _shapes()[name]
+    return _solve(name, desc, pts, ik=True)
+
+
 @functools.lru_cache(maxsize=1)
 def figure_eights() -> tuple[Eight, ...]:
     """The four figure-eights of the benchmark (see the module docstring).
@@ -344,7 +376,8 @@ def figure_eights() -> tuple[Eight, ...]:
     Returns
     -------
     tuple of Eight
-        In the order of :data:`EIGHT_NAMES`; computed once (analytic IK), then cached.
+        In the order of :data:`EIGHT_NAMES`; the joints are the analytic IK's, shipped in
+        :mod:`vqtam.robot.eights_joints` (:func:`solve_eight` solves them again).
 
     Examples
     --------
