@@ -310,8 +310,10 @@ def _ik_joints(cycle_points: np.ndarray, R: np.ndarray, robot) -> np.ndarray:
     """The 8 states of one cycle by the toolbox's ``ikine_a``, unwrapped into the limits."""
     from spatialmath import SE3
 
+    from .analytic_ik import ikine_a_fixed
+
     qlim = np.array(robot.qlim, dtype=float)
-    sol = robot.ikine_a(np.array([SE3.Rt(R, p).A for p in cycle_points]), config=IK_CONFIG)
+    sol = ikine_a_fixed(robot, np.array([SE3.Rt(R, p).A for p in cycle_points]), IK_CONFIG)
     if not sol.success:
         raise RuntimeError(f"ikine_a failed ({sol.reason})")
     q = np.array(sol.q, dtype=float)
@@ -324,10 +326,10 @@ def _ik_joints(cycle_points: np.ndarray, R: np.ndarray, robot) -> np.ndarray:
 
 def _solve(name: str, description: str, cycle_points: np.ndarray, ik: bool = False) -> Eight:
     from .eights_joints import EIGHT_JOINTS
-    from .kinematics import ee_positions, puma560
+    from .kinematics import ee_pose, ee_positions, puma560
 
     robot = puma560()
-    R = np.array(robot.fkine(robot.qn).R)
+    R = ee_pose(robot.qn, robot)[:3, :3]  # the toolbox's fkine runs in BLAS
     qlim = np.array(robot.qlim, dtype=float)
     cycle_points = cycle_points.copy()
     cycle_points[_CROSSING[1]] = cycle_points[_CROSSING[0]]

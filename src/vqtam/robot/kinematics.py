@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["arm_points", "ee_positions", "frame_origins", "new_puma560", "puma560"]
+__all__ = ["arm_points", "ee_pose", "ee_positions", "frame_origins", "new_puma560", "puma560"]
 
 
 def new_puma560() -> Any:
@@ -76,6 +76,29 @@ def ee_positions(q, robot: Any = None) -> np.ndarray:
         if np.all(np.isfinite(row)):
             out[k] = ets.eval(row)[:3, 3]
     return out[0] if single else out
+
+
+def ee_pose(q, robot: Any = None) -> np.ndarray:
+    """The end-effector pose by the toolbox's compiled ETS evaluation (no BLAS).
+
+    The toolbox's ``fkine`` of a DH robot multiplies the link transforms with numpy's ``@``,
+    whose last bits depend on the CPU's BLAS kernel; ``ets().eval`` is its C code, the same on
+    every machine (it agrees with ``fkine`` within 1e-15).
+
+    Parameters
+    ----------
+    q : array_like, shape (n_joints,)
+        Joint angles, radians.
+    robot : toolbox robot, optional
+        Default: the PUMA 560.
+
+    Returns
+    -------
+    ndarray, shape (4, 4)
+        Homogeneous transform of the end-effector frame in the base frame, metres.
+    """
+    robot = puma560() if robot is None else robot
+    return np.array(_ets(robot).eval(np.asarray(q, dtype=float)), dtype=float)
 
 
 def frame_origins(q, robot: Any = None) -> np.ndarray:

@@ -107,17 +107,18 @@ def stretch_trajectory(
     """
     from spatialmath import SE3
 
+    from ..robot.analytic_ik import ikine_a_fixed
     from ..robot.eights import IK_CONFIG, unwrap_into_limits
-    from ..robot.kinematics import ee_positions, puma560
+    from ..robot.kinematics import ee_pose, ee_positions, puma560
 
     L = check_int(stretch, "stretch", minimum=1)
     if geometry not in GEOMETRIES:
         raise ValueError(f"geometry must be one of {sorted(GEOMETRIES)}, got {geometry!r}")
     pts = _path_points(L, geometry, lobe_states, spacing, lobe_width)
     robot = puma560()
-    rot = np.array(robot.fkine(robot.qn).R)
+    rot = ee_pose(robot.qn, robot)[:3, :3]  # fkine and ikine_a multiply in BLAS: fixed order
     qlim = np.array(robot.qlim, dtype=float)
-    sol = robot.ikine_a(np.array([SE3.Rt(rot, p).A for p in pts]), config=IK_CONFIG)
+    sol = ikine_a_fixed(robot, np.array([SE3.Rt(rot, p).A for p in pts]), IK_CONFIG)
     if not sol.success:
         raise RuntimeError(f"E8 {geometry} L={L}: ikine_a failed ({sol.reason})")
     q = np.array(sol.q, dtype=float)
