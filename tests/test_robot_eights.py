@@ -134,3 +134,45 @@ def test_bad_inputs():
         e.visited(np.zeros((3, 5)))
     with pytest.raises(ValueError, match="method must be one of"):
         e.dense(method="spline")
+
+
+# ---- the shipped joints (issue 20): the IK's result computed once, the same on every machine
+
+
+def test_the_shipped_joints_are_what_the_ik_gives_within_1e_12(eight):
+    from vqtam.robot.eights import solve_eight
+
+    again = solve_eight(eight.name)
+    assert np.abs(again.joints - eight.joints).max() < 1e-12
+    assert np.abs(again.rotation - eight.rotation).max() == 0.0
+
+
+def test_the_toolboxs_own_ik_agrees_with_the_shipped_joints_within_1e_12(eight):
+    from spatialmath import SE3
+
+    from vqtam.robot.eights import IK_CONFIG, unwrap_into_limits
+
+    robot = puma560()
+    sol = robot.ikine_a([SE3.Rt(eight.rotation, p) for p in eight.points[:8]], config=IK_CONFIG)
+    q, prev = np.array(sol.q), np.array(robot.qn)
+    qlim = np.array(robot.qlim)
+    for k in range(8):
+        q[k] = prev = unwrap_into_limits(q[k], prev, qlim)
+    assert np.abs(q - eight.joints[:8]).max() < 1e-12
+
+
+@pytest.mark.blas
+def test_the_eights_bits_are_the_shipped_ones():
+    import hashlib
+
+    from vqtam.robot.eights_joints import EIGHT_JOINTS
+
+    for e in EIGHTS:
+        assert np.array_equal(e.joints, np.array(EIGHT_JOINTS[e.name]))
+    both = np.concatenate(
+        [np.r_[e.joints.ravel(), e.points.ravel(), e.rotation.ravel()] for e in EIGHTS]
+    )
+    assert hashlib.sha256(both.tobytes()).hexdigest()[:16] == EIGHTS_DIGEST
+
+
+EIGHTS_DIGEST = "9a231f4cc406ebc7"  # the same under every OpenBLAS kernel
