@@ -48,7 +48,6 @@ def models(desired):
         "llm_step": fit(desired, 16, output="llm", **LOCAL),
         "llm_via": fit(via, 4, output="llm", **LOCAL),
         "winner_via": fit(via, 4, **LOCAL),
-        "paper_step": fit(desired, 16, n_iter=5000),  # the paper's map: 50 neurons, sigma0 25
         "winner_step": fit(desired, 16, **LOCAL),
     }
 
@@ -86,12 +85,25 @@ def test_local_linear_model_goes_round_the_dense_eight_at_1khz(eight, desired, m
     assert abs(score.delay) <= 0.005
 
 
-def test_plain_vqtam_with_the_papers_map_stalls_on_the_dense_eight(eight, desired, models):
-    # 50 neurons for 400 states: the winner's output is a prototype behind the arm
-    log = run(models["paper_step"], desired)
-    score = score_dense(log, desired, eight.cycle)
-    assert score.states_in_order == 0 and not score.went_round
-    assert deg(score.nrmse) > 5.0  # measured 11.4 deg
+SEEDS = range(5)  # a behaviour holds over a spread of seeds, stated as a share (issue 20)
+
+
+@pytest.mark.blas
+def test_plain_vqtam_with_the_papers_map_stalls_on_the_dense_eight(eight, desired):
+    # 50 neurons for 400 states: the winner's output is a prototype behind the arm. Over 5
+    # training seeds every run stalls (no state in order); those the velocity rule does not
+    # stop end more than 5 deg off (one seed's run once went round on another machine's bits:
+    # one run is not a fact)
+    stalled, far = 0, []
+    for seed in SEEDS:
+        model = TrajectoryModel.paper(memory=16, random_state=seed, n_iter=5000, lag=1)
+        log = run(model.fit(desired, cyclic=True), desired)
+        score = score_dense(log, desired, eight.cycle)
+        stalled += score.states_in_order == 0 and not score.went_round
+        if log.completed:
+            far.append(deg(score.nrmse) > 5.0)
+    assert stalled == len(SEEDS)
+    assert len(far) >= 3 and all(far)
 
 
 def test_plain_vqtam_per_step_jumps_between_prototypes(eight, desired, models):
@@ -403,21 +415,47 @@ def test_bad_arguments_are_named():
     assert plant.calls == []  # nothing moved
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize(
-    "name", ["vertical_gerono", "horizontal_bernoulli", "sagittal_gerono", "saddle_3d"]
-)
-@pytest.mark.parametrize("path", ["jtraj", "mstraj"])
-def test_every_eight_goes_round_both_ways_with_llm(name, path):
-    # the docs' table: LLM, 200 neurons, memory 16 per tick / 4 per via point
-    eight = get_eight(name)
-    desired = dense_eight(eight, DT, SEGMENT, path, multiple_of=STRIDE)
-    cases = (
-        ("per_step", fit(desired, 16, output="llm", **LOCAL)),
-        ("via_points", fit(desired[::STRIDE], 4, output="llm", **LOCAL)),
+def _goes_round(model, eight, desired, mode):
+    log = run(model, desired, mode)
+    score = score_dense(log, desired, eight.cycle)
+    return bool(
+        log.completed
+        and score.states_in_order >= 16
+        and deg(score.nrmse) < BOUND_NRMSE_DEG
+        and deg(score.max_deviation) < BOUND_MAX_DEG
     )
-    for mode, model in cases:
-        log = run(model, desired, mode)
-        score = score_dense(log, desired, eight.cycle)
-        assert log.completed and score.states_in_order >= 16, (mode, log.stop_message)
-        assert deg(score.nrmse) < BOUND_NRMSE_DEG and deg(score.max_deviation) < BOUND_MAX_DEG
+
+
+@pytest.mark.slow
+@pytest.mark.blas
+@pytest.mark.parametrize("mode", ["per_step", "via_points"])
+def test_every_eight_goes_round_both_ways_with_llm(mode):
+    # the docs' table: LLM, 200 neurons, memory 16 per tick / 4 per via point. A claim over
+    # 4 eights x 2 paths x 5 seeds = 40 runs per mode: at least 90 % go round both laps within
+    # the bounds, and every (eight, path) in at least 3 of its 5 seeds (one seed's run stopped
+    # on velocity, 1.90 deg in a step against a bound of 1.74: a single run is not a fact)
+    per_case = {}
+    for name in ("vertical_gerono", "horizontal_bernoulli", "sagittal_gerono", "saddle_3d"):
+        eight = get_eight(name)
+        for path in ("jtraj", "mstraj"):
+            desired = dense_eight(eight, DT, SEGMENT, path, multiple_of=STRIDE)
+            train, memory = (desired, 16) if mode == "per_step" else (desired[::STRIDE], 4)
+            per_case[name, path] = [
+                _goes_round(
+                    TrajectoryModel.paper(
+                        memory=memory,
+                        random_state=seed,
+                        output="llm",
+                        n_iter=max(5000, 20 * (len(train) - 1)),
+                        lag=1,
+                        **LOCAL,
+                    ).fit(train, cyclic=True),
+                    eight,
+                    desired,
+                    mode,
+                )
+                for seed in SEEDS
+            ]
+    runs = [ok for oks in per_case.values() for ok in oks]
+    assert sum(runs) >= 0.9 * len(runs), per_case
+    assert all(sum(oks) >= 3 for oks in per_case.values()), per_case

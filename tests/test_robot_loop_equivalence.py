@@ -4,6 +4,9 @@ became one loop (issue 9, item 5): every plant, mode and option gives the run it
 The fingerprints in ``tests/data/robot_loop_fingerprints.json`` were recorded by these very runs
 on the two separate loops (commit 85149a4); a run now must stop for the same reason at the same
 step with the same setpoints, measurements, timestamps, held and rejected vectors (to 1e-9).
+They were recorded again when the numerics stopped depending on the CPU's BLAS kernel (issue 20:
+the fixed-order quintic, solve, IK and principal directions), and are now the same bits under
+every OpenBLAS kernel: CI runs these tests (marked ``blas``) under a second kernel as well.
 """
 
 import functools
@@ -126,6 +129,7 @@ def run_dense(name):
 
 # the sparse runs drive the compiled fast path and are quick as plain Python too (the no-JIT
 # pass reruns them); the dense ones fit 1 kHz models, too slow without numba
+@pytest.mark.blas
 @pytest.mark.parametrize(
     "name",
     [

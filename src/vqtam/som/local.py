@@ -40,6 +40,7 @@ from numba import njit
 
 from .kernels import _argmin_keys, _move, _sq_dist
 from .lattice import Lattice
+from .principal import principal_directions
 
 __all__ = [
     "PROJECTIONS",
@@ -103,11 +104,8 @@ def manifold_anchors(
         if not np.any(D):
             directions.append(np.zeros((0, d)))
             continue
-        _, sv, vt = np.linalg.svd(D, full_matrices=False)
-        var = sv**2
-        residual = 1.0 - np.cumsum(var) / var.sum()
-        r = int(np.argmax(residual <= RESIDUAL_VARIANCE)) + 1
-        directions.append(vt[:r])
+        # fixed-order Jacobi, not LAPACK's SVD: the same bits on every CPU (issue 20)
+        directions.append(principal_directions(D, RESIDUAL_VARIANCE))
     r_max = max(1, max(len(v) for v in directions))
     bases = np.zeros((n, d, r_max))
     for i, v in enumerate(directions):
