@@ -17,9 +17,10 @@ non-negative are written with unsigned indices, otherwise every access carries a
 branch and nothing vectorises; no array views are made inside the time loop (each costs atomic
 reference counting); the neighbourhood is written out in the time loop; the Gaussian
 neighbourhood uses a vectorisable exp (:func:`exp_nonpositive`, within 1 ulp of glibc's and
-identical to it for 98 % of arguments) instead of 50 scalar libm calls per iteration. That exp
-is the one place with fused multiply-adds (``fastmath={"contract"}``): compiled and as plain
-Python its results may differ in the last bit, the rest of every kernel is bit-identical.
+identical to it for 98 % of arguments) instead of 50 scalar libm calls per iteration. No kernel
+uses ``fastmath``, not even its ``"contract"`` flag (fused multiply-adds): whether LLVM may fuse
+depends on the CPU numba compiles for, so with it a CPU without FMA would train another map
+(issue 20). Compiled on any CPU and as plain Python, every kernel gives the same bits.
 """
 
 from __future__ import annotations
@@ -65,7 +66,7 @@ _LN2_LO = 1.90821492927058770002e-10
 )
 
 
-@njit(cache=True, nogil=True, fastmath={"contract"})
+@njit(cache=True, nogil=True)  # no fastmath: the same bits on every CPU
 def _scaled_exp_into(D, row, c, eta, out, b1, b2, f1, f2):  # pragma: no cover - compiled
     """out[i] = eta exp(D[row, i] c) for D[row, i] c <= 0 (the Gaussian h of eq. 2 times eta).
 
