@@ -39,7 +39,7 @@ def _place_ms(robot: str) -> float:
 def _puma_eight_ms() -> float:
     t0 = time.process_time()
     for name, (desc, pts) in _shapes().items():
-        _solve(name, desc, pts)
+        _solve(name, desc, pts, ik=True)  # the analytic IK itself, not the shipped joints
     return 1e3 * (time.process_time() - t0) / len(EIGHT_NAMES)
 
 
