@@ -35,7 +35,8 @@ def fit(train, memory, **params):
     """The example's settings: T = 20 epochs, at least 5000 (unless given)."""
     params.setdefault("n_iter", max(5000, 20 * (len(train) - 1)))
     params.setdefault("lag", 1)  # consecutive taps, as docs/dense.md measured
-    return TrajectoryModel.paper(memory=memory, random_state=0, **params).fit(train, cyclic=True)
+    params.setdefault("random_state", 0)
+    return TrajectoryModel.paper(memory=memory, **params).fit(train, cyclic=True)
 
 
 LOCAL = {"n_neurons": 200, "sigma0": 5.0}
@@ -123,11 +124,15 @@ def test_plain_vqtam_is_enough_for_the_via_points(eight, desired, models):
     assert log.completed and score.went_round and deg(score.nrmse) < BOUND_NRMSE_DEG
 
 
+@pytest.mark.blas
 def test_memory_2_cannot_leave_the_crossing(eight, desired):
-    # at 1 kHz two ticks at rest on the crossing say nothing about the branch
-    model = fit(desired, 2, output="llm", **LOCAL)
-    score = score_dense(run(model, desired), desired, eight.cycle)
-    assert not score.went_round and deg(score.nrmse) > 5.0  # measured 16.2 deg
+    # at 1 kHz two ticks at rest on the crossing say nothing about the branch: over 5 seeds no
+    # run reproduces the eight, each is stopped by the supervisor or ends more than 5 deg off
+    # the path (one run is not a fact: which of the two a seed gives moved with the last bits)
+    for seed in SEEDS:
+        log = run(fit(desired, 2, output="llm", random_state=seed, **LOCAL), desired)
+        score = score_dense(log, desired, eight.cycle)
+        assert not log.completed or deg(score.nrmse) > 5.0, (seed, log.stop_message)
 
 
 @pytest.mark.parametrize("feedforward", ["none", "difference"])
