@@ -18,7 +18,7 @@ import time
 import numpy as np
 
 from vqtam.robot import EIGHT_NAMES, DynamicArm, place_eight
-from vqtam.robot.eights import _shapes, _solve
+from vqtam.robot.paths.eights import _shapes, _solve
 
 
 def _step_us(robot: str, seconds: float) -> float:

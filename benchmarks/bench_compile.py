@@ -13,7 +13,8 @@ repository root::
     PYTHONPATH=src python benchmarks/bench_compile.py --baseline /tmp/main/src
 
 ``--study`` instead measures the paper study's kernels: each group of
-:data:`vqtam.study.precompile.GROUPS` in its own fresh process on its own empty cache (as the
+:data:`vqtam.study.runner.precompile.GROUPS` in its own fresh process on its own empty cache (as
+the
 two workers of a first ``vqtam paper`` run them), CPU seconds per kernel from numba's
 ``numba:compile`` events (exclusive of the kernels compiled inside it), then the groups once
 more on the cache they wrote::
@@ -92,7 +93,7 @@ class Listener(event.Listener):
         for i in range(len(stack)):  # exclusive: the caller's time without this kernel's
             stack[i] += dt
 event.register("numba:compile", Listener())
-from vqtam.study.precompile import compile_group
+from vqtam.study.runner.precompile import compile_group
 t0 = time.process_time()
 compile_group(sys.argv[1])
 print(json.dumps({"group": time.process_time() - t0, "kernels": cpu}))
@@ -147,7 +148,7 @@ def main(argv=None) -> int:
     )
     args = parser.parse_args(argv)
     if args.study:
-        from vqtam.study.precompile import GROUPS
+        from vqtam.study.runner.precompile import GROUPS
 
         return _study(GROUPS)
     base = None

@@ -4,14 +4,14 @@ BLAS/LAPACK call it replaced, measured in the same run.
 Prints one table in CPU time (``time.process_time``, user + sys), the old call as the peer:
 
 - the quintic: the toolbox's ``jtraj`` (``tt @ coeffs`` in BLAS) against
-  :func:`vqtam.robot.quintic.jtraj`, one 300-tick segment of 6 joints;
+  :func:`vqtam.robot.paths.quintic.jtraj`, one 300-tick segment of 6 joints;
 - the 6 x 6 solve of the dynamic plant: ``np.linalg.solve`` against
-  :func:`vqtam.robot.small_solve.solve_small`;
+  :func:`vqtam.robot.plants.small_solve.solve_small`;
 - the dynamic plant's 1 kHz step (3 recursive Newton-Euler calls and the solve), with each;
 - the manifold projection's principal directions of 40 points in 96 dimensions:
   ``np.linalg.svd`` against :func:`vqtam.som.principal.principal_directions`;
 - the four eights: the toolbox's ``ikine_a`` against the shipped joints' checks
-  (:func:`vqtam.robot.eights.solve_eight` against ``figure_eights``).
+  (:func:`vqtam.robot.paths.eights.solve_eight` against ``figure_eights``).
 
 Run: ``PYTHONPATH=src python benchmarks/bench_fixed_order.py``. It never fails on time.
 """
@@ -51,9 +51,9 @@ def _step_us(solve) -> float:
 def main() -> None:
     import roboticstoolbox as rtb
 
-    from vqtam.robot.eights import EIGHT_NAMES, _shapes, _solve, solve_eight
-    from vqtam.robot.quintic import jtraj
-    from vqtam.robot.small_solve import solve_small
+    from vqtam.robot.paths.eights import EIGHT_NAMES, _shapes, _solve, solve_eight
+    from vqtam.robot.paths.quintic import jtraj
+    from vqtam.robot.plants.small_solve import solve_small
     from vqtam.som.principal import principal_directions
 
     rng = np.random.default_rng(0)

@@ -136,7 +136,7 @@ def dynamic_speed(sim_seconds: float, fdyn_friction_seconds: float) -> list[tupl
     # compensated, as in our plant), where the variable step collapses
     from roboticstoolbox import jtraj
 
-    from vqtam.robot.kinematics import new_puma560
+    from vqtam.robot.plants.kinematics import new_puma560
 
     nominal = new_puma560().nofriction(coulomb=True, viscous=True)
     q0, q1 = eight.joints[0], eight.joints[1]

@@ -3,7 +3,7 @@
 Prints one table, ratio first, with the toolbox plants measured in the same run on the same
 moves (the eight's states, 1 s per setpoint, 2 kg payload):
 
-- :class:`vqtam.robot.mujoco.MujocoPuma`: physics, encoders, computed-torque servo on the
+- :class:`vqtam.robot.plants.mujoco.MujocoPuma`: physics, encoders, computed-torque servo on the
   nominal model (``mj_inverse``) and torque limits at every 1 ms step; without obstacles, with
   three (floor, sphere, box: checked at every physics step, off the path) and with friction;
 - :class:`vqtam.robot.DynamicPuma` (the toolbox's rigid-body dynamics through its C ``frne``,
@@ -41,7 +41,7 @@ def _run(plant, moves) -> tuple[float, float, float]:
 
 
 def rows(n_moves: int) -> list[tuple]:
-    from vqtam.robot.mujoco import MujocoPuma
+    from vqtam.robot.plants.mujoco import MujocoPuma
 
     eight = figure_eights()[0]
     moves = np.vstack([eight.joints[1:]] * (n_moves // 8 + 1))[:n_moves]

@@ -8,7 +8,7 @@ after it is read); with obstacles both run the collision rule. Rows, every peer 
 - the skeleton's compiled point check and swept check (``geometry="skeleton"``, the model
   before issue 16: the DH polyline with a 50 mm radius);
 - the mesh-based swept check (the default since issue 16: the capsules that contain the
-  PUMA's link meshes, pedestal and gripper, :mod:`vqtam.robot.arm_collision`), with and
+  PUMA's link meshes, pedestal and gripper, :mod:`vqtam.robot.safety.arm_collision`), with and
   without self-collision, at 1 kHz: consecutive configurations of the dense vertical eight
   (at most 0.9 deg per tick), so one or two configurations per sweep;
 - the mesh-based swept check of the paper's sparse loop: one state of the 9-state eight to
@@ -30,8 +30,8 @@ import time
 import numpy as np
 
 from vqtam.robot import KinematicPuma, Measurement, Supervisor, get_eight
-from vqtam.robot.dense import dense_eight
-from vqtam.robot.kinematics import arm_points
+from vqtam.robot.loop.dense import dense_eight
+from vqtam.robot.plants.kinematics import arm_points
 
 #: The timer: this thread's CPU time (the machine is shared; wall-clock medians of a
 #: descheduled process measure the queue), ``--wall`` for ``time.perf_counter``.

@@ -1,6 +1,6 @@
 """Draw an arm's link meshes and the collision capsules that contain them (two side views).
 
-The supervisor and the MuJoCo scene check these capsules (:mod:`vqtam.robot.arm_geometry`);
+The supervisor and the MuJoCo scene check these capsules (:mod:`vqtam.robot.plants.arm_geometry`);
 this figure is how to see the fit. Run::
 
     PYTHONPATH=src python examples/plot_collision_capsules.py [ARM] [Q1,..,QN_DEG] [OUT.png]
@@ -16,8 +16,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from vqtam.robot.arm_geometry import _fkine_frames, arm_geometry
-from vqtam.robot.arms import nominal_pose, resolve_arm
+from vqtam.robot.plants.arm_geometry import _fkine_frames, arm_geometry
+from vqtam.robot.plants.arms import nominal_pose, resolve_arm
 
 
 def main() -> None:

@@ -27,7 +27,7 @@ from faults_helpers import ALLOCATION_LIMIT, assert_clean_error, run_cli
 from vqtam import TrajectoryModel
 from vqtam.io import MAX_BYTES, read_trajectory
 from vqtam.robot.files import read_log, write_log
-from vqtam.robot.log import ReproductionLog
+from vqtam.robot.files.log import ReproductionLog
 
 pytestmark = pytest.mark.kernels
 #: VQTAM_FUZZ_EXAMPLES raises the count for a long local campaign (CI draws 40 per test)

@@ -17,9 +17,9 @@ from hypothesis import strategies as st
 from faults_helpers import assert_clean_error, run_cli
 from vqtam.io.safe import MAX_ECHO, MAX_LINE, shorten, shorten_line
 from vqtam.robot import KinematicPuma, get_eight, parse_obstacle, read_log, write_log
-from vqtam.robot.obstacles import MAX_EXTENT_M
-from vqtam.robot.teach import TeachingFault, teach
-from vqtam.robot.via_points import read_via_points
+from vqtam.robot.loop.teach import TeachingFault, teach
+from vqtam.robot.paths.via_points import read_via_points
+from vqtam.robot.plants.obstacles import MAX_EXTENT_M
 
 EIGHT = get_eight("vertical_gerono")
 
@@ -75,7 +75,7 @@ def test_teach_names_the_via_point_of_a_plant_fault(exc):
 
 def test_teach_on_the_mujoco_plant_fault_is_one_line(tmp_path, monkeypatch):
     pytest.importorskip("mujoco")
-    from vqtam.robot.mujoco import MujocoPlant, ProtectiveStop
+    from vqtam.robot.plants.mujoco import MujocoPlant, ProtectiveStop
 
     def stop(self, setpoint):
         raise ProtectiveStop("following_error", "joint 2 ended 3.1 deg from its setpoint")
@@ -139,7 +139,7 @@ def test_an_obstacle_spec_of_a_megabyte_is_echoed_cut():
 
 # ------------------------------------------------------------------ logs that echo input
 def _log(nj=2):
-    from vqtam.robot.log import ReproductionLog
+    from vqtam.robot.files.log import ReproductionLog
 
     z = np.zeros(2)
     return ReproductionLog(

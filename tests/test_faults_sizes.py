@@ -18,8 +18,8 @@ from hypothesis import strategies as st
 from faults_helpers import assert_clean_error, run_cli
 from vqtam.cli import main
 from vqtam.robot import read_log, write_log
-from vqtam.robot.journal import journal_path
-from vqtam.robot.log import ReproductionLog
+from vqtam.robot.files.journal import journal_path
+from vqtam.robot.files.log import ReproductionLog
 
 pytestmark = pytest.mark.kernels
 

@@ -16,8 +16,8 @@ import pytest
 from faults_helpers import assert_clean_error, run_cli
 from robot_faults import FaultDriver, Replay, blocking
 from vqtam.robot import KinematicPuma, Supervisor, get_eight, reproduce
-from vqtam.robot.supervisor import FEEDBACK_ONLY_TIMEOUT, MAX_TIMEOUT
-from vqtam.robot.via_points import read_via_points
+from vqtam.robot.paths.via_points import read_via_points
+from vqtam.robot.safety.supervisor import FEEDBACK_ONLY_TIMEOUT, MAX_TIMEOUT
 
 EIGHT = get_eight("vertical_gerono")
 
@@ -88,7 +88,7 @@ def test_a_dask_scheduler_that_never_answers_fails_within_five_seconds(silent_se
     pytest.importorskip("distributed")
     import distributed  # noqa: F401  (imported before the clock starts)
 
-    from vqtam.study.sweep import CONNECT_TIMEOUT_S, check_scheduler
+    from vqtam.study.runner.sweep import CONNECT_TIMEOUT_S, check_scheduler
 
     address = f"tcp://127.0.0.1:{silent_server.port}"
     t0 = time.perf_counter()

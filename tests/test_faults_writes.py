@@ -24,8 +24,8 @@ from faults_helpers import assert_clean_error, run_cli
 from vqtam.io.safe import member_path
 from vqtam.report import MARKER, Section, Table, check_out_dir, write_report
 from vqtam.robot import read_log, write_log
-from vqtam.robot.journal import JournalBusy, LogJournal, journal_path
-from vqtam.robot.log import ReproductionLog
+from vqtam.robot.files.journal import JournalBusy, LogJournal, journal_path
+from vqtam.robot.files.log import ReproductionLog
 
 SETTINGS = settings(
     max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
@@ -184,7 +184,7 @@ def test_closing_removes_only_its_own_journal(tmp_path):
 _HOLDER = textwrap.dedent(
     """
     import sys, time, numpy as np
-    from vqtam.robot.journal import LogJournal, journal_path
+    from vqtam.robot.files.journal import LogJournal, journal_path
     j = LogJournal(journal_path(sys.argv[1]), 2, {})
     j.start(np.zeros((2, 2)))
     print("ready", flush=True)

@@ -19,16 +19,21 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 #: The layout work removes them; a new circle, or one of these growing, fails the test.
 KNOWN: list[frozenset[str]] = [
     frozenset(
-        {"vqtam.robot.files", "vqtam.robot.journal", "vqtam.robot.log", "vqtam.robot.logfile"}
+        {
+            "vqtam.robot.files",
+            "vqtam.robot.files.journal",
+            "vqtam.robot.files.log",
+            "vqtam.robot.files.logfile",
+        }
     ),
-    frozenset({"vqtam.robot.mujoco.plant", "vqtam.robot.mujoco.puma"}),
-    frozenset({"vqtam.robot.animation", "vqtam.robot.figures"}),
+    frozenset({"vqtam.robot.plants.mujoco.plant", "vqtam.robot.plants.mujoco.puma"}),
+    frozenset({"vqtam.robot.figures.animation", "vqtam.robot.figures.states"}),
     frozenset(
         {
-            "vqtam.study._extra",
-            "vqtam.study.e8_stretch",
-            "vqtam.study.e9_recovery",
-            "vqtam.study.figures_beyond",
+            "vqtam.study.experiments._extra",
+            "vqtam.study.experiments.e8_stretch",
+            "vqtam.study.experiments.e9_recovery",
+            "vqtam.study.report.figures_beyond",
             "vqtam.study.settings",
         }
     ),

@@ -8,8 +8,8 @@ import pytest
 pytest.importorskip("roboticstoolbox")
 from spatialmath import SE3
 
-from vqtam.robot.analytic_ik import ikine_a_fixed, matmul4, rigid_inverse
-from vqtam.robot.kinematics import ee_pose, new_puma560, puma560
+from vqtam.robot.paths.analytic_ik import ikine_a_fixed, matmul4, rigid_inverse
+from vqtam.robot.plants.kinematics import ee_pose, new_puma560, puma560
 
 
 def _poses(n=200, seed=0):

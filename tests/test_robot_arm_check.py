@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from vqtam.robot import DynamicArm
-from vqtam.robot.arm_check import LINK_BODY_RADIUS, check_dynamics, link_reach
-from vqtam.robot.arms import resolve_arm
+from vqtam.robot.plants.arm_check import LINK_BODY_RADIUS, check_dynamics, link_reach
+from vqtam.robot.plants.arms import resolve_arm
 
 
 def test_the_irb140_is_refused_naming_link_2():

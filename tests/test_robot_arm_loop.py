@@ -22,7 +22,7 @@ from vqtam.robot import (
     resolve_arm,
     teach,
 )
-from vqtam.robot.arms import joint_limits, nominal_pose
+from vqtam.robot.plants.arms import joint_limits, nominal_pose
 
 pytestmark = pytest.mark.kernels  # fit and reproduce run the compiled kernels
 

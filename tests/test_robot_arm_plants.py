@@ -13,7 +13,7 @@ from vqtam.robot import (
     puma560,
     teach,
 )
-from vqtam.robot.arms import joint_limits, nominal_pose, resolve_arm
+from vqtam.robot.plants.arms import joint_limits, nominal_pose, resolve_arm
 
 # recorded from the PUMA classes before they became presets (commit 3f122c9), same seeds
 _DYNAMIC_LAST = [0.2685403107478978, 0.12395455929767302, -2.9679356229438945,
@@ -127,7 +127,9 @@ def test_make_plant_builds_presets_or_arm_plants(monkeypatch):
     p = make_plant("kinematic", robot="UR5", tracking_std_deg=0.0)
     assert type(p) is KinematicArm and p.robot_name == "UR5"
     # a plant registered for one arm only gets the robot as a keyword, and judges it
-    monkeypatch.setitem(plant_module.PLANTS, "one_arm", "vqtam.robot.kinematic:KinematicArm")
+    monkeypatch.setitem(
+        plant_module.PLANTS, "one_arm", "vqtam.robot.plants.kinematic:KinematicArm"
+    )
     assert make_plant("one_arm", robot="Panda").n_joints == 7
     with pytest.raises(ValueError, match="plant must be one of"):
         make_plant("hydraulic", robot="Panda")

@@ -1,10 +1,10 @@
-"""Arm models by name (vqtam.robot.arms): the toolbox's DH and rtb-data URDF models."""
+"""Arm models by name (vqtam.robot.plants.arms): the toolbox's DH and rtb-data URDF models."""
 
 import numpy as np
 import pytest
 
 from vqtam.robot import puma560
-from vqtam.robot.arms import (
+from vqtam.robot.plants.arms import (
     ARM_NAMES,
     ArmUnavailableError,
     arm_name,

@@ -14,8 +14,8 @@ from robot_faults import FaultDriver, Replay
 from vqtam.cli import build_parser, main
 from vqtam.cli.supervisor_options import supervisor_from_args
 from vqtam.robot import KinematicPuma, Measurement, get_eight, reproduce
-from vqtam.robot.kinematics import ee_positions
-from vqtam.robot.supervisor import PUMA560_JOINT_SPEED
+from vqtam.robot.plants.kinematics import ee_positions
+from vqtam.robot.safety.supervisor import PUMA560_JOINT_SPEED
 
 EIGHT = get_eight("vertical_gerono")
 DEG = np.pi / 180

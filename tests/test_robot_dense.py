@@ -8,8 +8,8 @@ from hypothesis import strategies as st
 
 from vqtam import TrajectoryModel
 from vqtam.robot import DynamicPuma, Measurement, Plant, Supervisor, get_eight
-from vqtam.robot.dense import FEEDFORWARDS, dense_eight, reproduce_dense
-from vqtam.robot.dense_score import score_dense
+from vqtam.robot.loop.dense import FEEDFORWARDS, dense_eight, reproduce_dense
+from vqtam.robot.loop.dense_score import score_dense
 
 DT = 1e-3
 STRIDE = 10  # a via point every 10 ms

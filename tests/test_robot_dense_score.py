@@ -7,8 +7,8 @@ from hypothesis import strategies as st
 
 from vqtam import nrmse
 from vqtam.robot import ReproductionLog, get_eight
-from vqtam.robot.dense import dense_eight
-from vqtam.robot.dense_score import passages, score_dense, states_in_order
+from vqtam.robot.loop.dense import dense_eight
+from vqtam.robot.loop.dense_score import passages, score_dense, states_in_order
 
 DT = 1e-3
 

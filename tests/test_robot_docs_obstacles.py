@@ -30,7 +30,7 @@ def test_the_examples_name_the_same_obstacle_and_clearance():
 def test_the_python_example_stops_near_the_obstacle():
     import vqtam
     from vqtam.robot import KinematicPuma, get_eight, reproduce, teach
-    from vqtam.robot.mujoco import MujocoPuma
+    from vqtam.robot.plants.mujoco import MujocoPuma
 
     text = _mujoco_section()
     spec, clearance = re.search(

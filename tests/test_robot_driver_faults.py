@@ -1,7 +1,7 @@
 """A driver's command that blocks or raises, and a driver's read that lies (docs/faults.md).
 
 The loop calls a driver's ``command``/``track`` under the command deadline
-(:class:`vqtam.robot.watchdog.Watchdog`): a command that never returns stops the run within
+(:class:`vqtam.robot.loop.watchdog.Watchdog`): a command that never returns stops the run within
 its step (``command_timeout``), the arm is held (under the same deadline, on a fresh thread)
 and the log is written; one that is slow but inside the deadline is not a fault. A read that
 lies is caught by a rule: an echo of the setpoint (``echoed_measurement``), a repeated or
@@ -23,8 +23,8 @@ from vqtam.robot import (
     get_eight,
     reproduce,
 )
-from vqtam.robot.dense import reproduce_dense
-from vqtam.robot.watchdog import Watchdog, is_simulator
+from vqtam.robot.loop.dense import reproduce_dense
+from vqtam.robot.loop.watchdog import Watchdog, is_simulator
 
 EIGHT = get_eight("vertical_gerono")
 K = 3

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from vqtam.robot import DynamicPuma, perturbed_puma560
-from vqtam.robot.dynamic import _InverseDynamics
-from vqtam.robot.kinematics import new_puma560
+from vqtam.robot.plants.dynamic import _InverseDynamics
+from vqtam.robot.plants.kinematics import new_puma560
 
 RNG = np.random.default_rng(7)
 

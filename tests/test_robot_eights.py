@@ -140,7 +140,7 @@ def test_bad_inputs():
 
 
 def test_the_shipped_joints_are_what_the_ik_gives_within_1e_12(eight):
-    from vqtam.robot.eights import solve_eight
+    from vqtam.robot.paths.eights import solve_eight
 
     again = solve_eight(eight.name)
     assert np.abs(again.joints - eight.joints).max() < 1e-12
@@ -150,7 +150,7 @@ def test_the_shipped_joints_are_what_the_ik_gives_within_1e_12(eight):
 def test_the_toolboxs_own_ik_agrees_with_the_shipped_joints_within_1e_12(eight):
     from spatialmath import SE3
 
-    from vqtam.robot.eights import IK_CONFIG, unwrap_into_limits
+    from vqtam.robot.paths.eights import IK_CONFIG, unwrap_into_limits
 
     robot = puma560()
     sol = robot.ikine_a([SE3.Rt(eight.rotation, p) for p in eight.points[:8]], config=IK_CONFIG)
@@ -165,7 +165,7 @@ def test_the_toolboxs_own_ik_agrees_with_the_shipped_joints_within_1e_12(eight):
 def test_the_eights_bits_are_the_shipped_ones():
     import hashlib
 
-    from vqtam.robot.eights_joints import EIGHT_JOINTS
+    from vqtam.robot.paths.eights_joints import EIGHT_JOINTS
 
     for e in EIGHTS:
         assert np.array_equal(e.joints, np.array(EIGHT_JOINTS[e.name]))

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from vqtam.robot import ReproductionLog, figure_eights, frame_origins
-from vqtam.robot import figures as F
+from vqtam.robot.figures import states as F
+from vqtam.robot.figures.animation import _animation_figure, animate
 
 EIGHT = figure_eights()[3]
 
@@ -78,7 +79,7 @@ def test_log_figure_with_and_without_steps(tmp_path):
 def test_gif_has_one_frame_per_state_and_ms_durations(tmp_path):
     from PIL import Image
 
-    path = F.animate(
+    path = animate(
         EIGHT.joints, tmp_path / "eight.gif", desired=EIGHT, fps=5, dpi=40, figsize=(3, 3)
     )
     with Image.open(path) as im:
@@ -91,7 +92,7 @@ def test_bad_input():
     with pytest.raises(ValueError, match="desired must have 3 columns"):
         F.plot_path(np.zeros((4, 2)))
     with pytest.raises(ValueError, match="fps"):
-        F.animate(EIGHT.joints, "x.gif", fps=0)
+        animate(EIGHT.joints, "x.gif", fps=0)
 
 
 def test_the_desired_eight_is_drawn_smooth_through_its_states():
@@ -127,10 +128,10 @@ def test_3d_axes_have_few_ticks_so_labels_do_not_collide():
 
 
 def test_gif_legend_names_every_line():
-    fig, _, _ = F._animation_figure(EIGHT.joints[:2], EIGHT, None, None, (22.0, -50.0), (5, 5))
+    fig, _, _ = _animation_figure(EIGHT.joints[:2], EIGHT, None, None, (22.0, -50.0), (5, 5))
     labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
     assert labels == ["desired", "end-effector", "arm (measured joints)"]
-    fig, _, _ = F._animation_figure(EIGHT.joints[:2], None, None, None, (22.0, -50.0), (5, 5))
+    fig, _, _ = _animation_figure(EIGHT.joints[:2], None, None, None, (22.0, -50.0), (5, 5))
     labels = [t.get_text() for t in fig.axes[0].get_legend().get_texts()]
     assert labels == ["end-effector", "arm (measured joints)"]
 
@@ -156,7 +157,7 @@ def test_every_arm_is_drawn_to_its_tool_point(name):
     last link frame, which the toolbox's own plot stops at), and moves with it."""
     from matplotlib.figure import Figure
 
-    from vqtam.robot.arms import resolve_arm
+    from vqtam.robot.plants.arms import resolve_arm
 
     robot = resolve_arm(name)
     rng = np.random.default_rng(1)

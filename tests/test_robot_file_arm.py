@@ -14,8 +14,8 @@ import rtbdata  # noqa: E402
 from vqtam.cli import main  # noqa: E402
 from vqtam.io import write_trajectory  # noqa: E402
 from vqtam.robot import read_log  # noqa: E402
-from vqtam.robot.mujoco import plant_from_file  # noqa: E402
-from vqtam.robot.mujoco.packages import resolve_packages  # noqa: E402
+from vqtam.robot.plants.mujoco import plant_from_file  # noqa: E402
+from vqtam.robot.plants.mujoco.packages import resolve_packages  # noqa: E402
 
 XACRO = Path(rtbdata.__file__).parent / "xacro"
 IIWA = XACRO / "kuka_description/kuka_lbr_iiwa/urdf/lbr_iiwa_14_r820.urdf"

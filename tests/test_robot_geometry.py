@@ -15,10 +15,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from vqtam.robot import DynamicPuma, KinematicPuma, Supervisor, get_eight, reproduce
-from vqtam.robot.arm_collision import ArmCollision, segment_clear
-from vqtam.robot.arm_geometry import _fkine_frames, arm_geometry, fit_capsule
-from vqtam.robot.arms import joint_limits, resolve_arm
-from vqtam.robot.obstacles import Box, Floor, Sphere
+from vqtam.robot.plants.arm_geometry import _fkine_frames, arm_geometry, fit_capsule
+from vqtam.robot.plants.arms import joint_limits, resolve_arm
+from vqtam.robot.plants.obstacles import Box, Floor, Sphere
+from vqtam.robot.safety.arm_collision import ArmCollision, segment_clear
 
 EIGHT = get_eight("vertical_gerono")
 ARMS = ("Puma560", "Panda", "UR5")
@@ -174,8 +174,8 @@ def test_the_box_distance_is_a_lower_bound_within_10_um(data):
 # ---------------------------------------------------------------------- MuJoCo: the same shapes
 def test_the_mujoco_scene_measures_the_supervisors_distances_within_1_mm():
     mujoco = pytest.importorskip("mujoco")
-    from vqtam.robot.kinematics import puma560
-    from vqtam.robot.mujoco.model import puma560_model
+    from vqtam.robot.plants.kinematics import puma560
+    from vqtam.robot.plants.mujoco.model import puma560_model
 
     rng = np.random.default_rng(16)
     obstacles = [
@@ -248,7 +248,7 @@ def test_no_point_of_the_arm_moves_more_than_half_the_spacing_from_a_checked_con
 def gripper_ball(k=4):
     """A 10 mm ball where the gripper's tip passes half way from state k to k + 1 of the eight
     (k = 4: no other motion of the eight comes near it, every state is 76 mm clear)."""
-    from vqtam.robot.kinematics import puma560
+    from vqtam.robot.plants.kinematics import puma560
 
     robot, g = puma560(), arm_geometry("Puma560")
     v = g.meshes[6].reshape(-1, 3)
@@ -260,7 +260,7 @@ def gripper_ball(k=4):
 
 def closest(trace, ball) -> float:
     """Smallest distance of the arm's meshes to the ball over a recorded trace (every 5th)."""
-    from vqtam.robot.kinematics import puma560
+    from vqtam.robot.plants.kinematics import puma560
 
     robot, g = puma560(), arm_geometry("Puma560")
     qs = np.vstack(trace)[::5]
@@ -286,7 +286,7 @@ def run(plant, sup, n_steps=6):
 
 
 def test_the_ball_is_clear_of_the_arm_at_the_states_and_on_the_gripper_path_between():
-    from vqtam.robot.kinematics import puma560
+    from vqtam.robot.plants.kinematics import puma560
 
     ball, a, b = gripper_ball()
     g = arm_geometry("Puma560")
@@ -320,7 +320,7 @@ def test_a_ball_on_the_gripper_path_between_two_states_stops_the_run_before_cont
 
 def test_a_ball_on_the_gripper_path_stops_the_mujoco_run_before_contact():
     pytest.importorskip("mujoco")
-    from vqtam.robot.mujoco import MujocoPuma
+    from vqtam.robot.plants.mujoco import MujocoPuma
 
     ball, a, b = gripper_ball()
     plant = MujocoPuma(q0=EIGHT.cycle[0], record=True, settle_time=0.3, obstacles=[ball],
@@ -338,7 +338,7 @@ def test_a_ball_on_the_gripper_path_stops_the_mujoco_run_before_contact():
 
 # ---------------------------------------------------------------------- the clean entry point
 def test_segment_clear_answers_for_a_configuration_and_a_motion():
-    from vqtam.robot.kinematics import puma560
+    from vqtam.robot.plants.kinematics import puma560
 
     ball, a, b = gripper_ball()
     assert segment_clear(puma560(), None, a, [ball], 0.02) is None
@@ -349,7 +349,7 @@ def test_segment_clear_answers_for_a_configuration_and_a_motion():
 
 
 def test_the_gripper_folded_down_onto_the_pedestal_is_a_self_collision():
-    from vqtam.robot.kinematics import puma560
+    from vqtam.robot.plants.kinematics import puma560
 
     model = ArmCollision(puma560(), [], 0.05)
     assert model.sweep(None, EIGHT.cycle[0], None) is None

@@ -41,7 +41,7 @@ def test_frame_origins_and_arm_points():
 
 def test_arm_points_reach_the_tool_of_an_arm_with_a_tool_offset():
     from vqtam.robot import resolve_arm
-    from vqtam.robot.arms import nominal_pose
+    from vqtam.robot.plants.arms import nominal_pose
 
     panda = resolve_arm("Panda")
     q = nominal_pose(panda)

@@ -361,7 +361,7 @@ def test_the_baselines_plug_into_the_loop(name):
 
 @pytest.mark.parametrize("output", ["llm", "ksom"])
 def test_local_linear_and_context_models_run_through_their_fast_path(output):
-    from vqtam.robot.loop import _FastStepper, _stepper
+    from vqtam.robot.loop.closed import _FastStepper, _stepper
 
     eight = EIGHTS[0]
     taught = teach(KinematicPuma(0.5, random_state=0), eight.joints)

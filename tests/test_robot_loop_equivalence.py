@@ -18,7 +18,7 @@ import pytest
 
 import vqtam
 from vqtam.robot import DynamicPuma, KinematicPuma, Supervisor, get_eight, reproduce, teach
-from vqtam.robot.dense import dense_eight, reproduce_dense
+from vqtam.robot.loop.dense import dense_eight, reproduce_dense
 
 RECORDED = json.loads(
     (Path(__file__).parent / "data" / "robot_loop_fingerprints.json").read_text()

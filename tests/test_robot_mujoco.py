@@ -6,21 +6,21 @@ import os
 import numpy as np
 import pytest
 
-if "DISPLAY" not in os.environ:  # as vqtam.robot.mujoco does, before mujoco's first import
+if "DISPLAY" not in os.environ:  # as vqtam.robot.plants.mujoco does, before mujoco's first import
     os.environ.setdefault("MUJOCO_GL", "egl")
 mujoco = pytest.importorskip("mujoco")
 
 import vqtam  # noqa: E402
 from vqtam.robot import KinematicPuma, Supervisor, figure_eights, reproduce, teach  # noqa: E402
-from vqtam.robot.kinematics import new_puma560  # noqa: E402
-from vqtam.robot.mujoco.model import (  # noqa: E402
+from vqtam.robot.plants.kinematics import new_puma560  # noqa: E402
+from vqtam.robot.plants.mujoco.model import (  # noqa: E402
     FLANGE_OFFSET,
     PUMA_TORQUE_LIMITS,
     load_model_file,
     puma560_model,
     puma560_spec,
 )
-from vqtam.robot.mujoco.plant import MujocoPuma, ProtectiveStop, plant_from_file  # noqa: E402
+from vqtam.robot.plants.mujoco.plant import MujocoPuma, ProtectiveStop, plant_from_file  # noqa: E402
 
 EIGHTS = figure_eights()
 DEG = np.pi / 180
@@ -210,8 +210,8 @@ def test_memory_one_fails_on_mujoco_as_on_the_other_plants(eight):
 def _sphere_between_setpoints(eight, k, radius):
     """A sphere on the gripper tip's swept path halfway between states k and k + 1 (the wrist
     centre's path runs inside the wrist's collision capsules at the crossing, state 4)."""
-    from vqtam.robot.arm_geometry import arm_geometry
-    from vqtam.robot.kinematics import puma560
+    from vqtam.robot.plants.arm_geometry import arm_geometry
+    from vqtam.robot.plants.kinematics import puma560
 
     v = arm_geometry("Puma560").meshes[6].reshape(-1, 3)
     tip = v[np.argmax(v[:, 2])]
@@ -435,7 +435,7 @@ def test_video_is_written_or_one_line_says_what_to_install(tmp_path, capsys, mod
 
 
 def test_rendering_unavailable_is_one_line(monkeypatch):
-    from vqtam.robot.mujoco import render
+    from vqtam.robot.plants.mujoco import render
 
     def broken(*a, **k):
         raise RuntimeError("no GL")
@@ -448,7 +448,7 @@ def test_rendering_unavailable_is_one_line(monkeypatch):
 
 # ---------------------------------------------------------------------------- the study
 def test_study_robot_conditions_run_on_mujoco():
-    from vqtam.study.experiments import dynamic_unit
+    from vqtam.study.experiments.paper import dynamic_unit
     from vqtam.study.settings import TORQUE_CONDITION, StudySettings
 
     base = StudySettings.tiny()

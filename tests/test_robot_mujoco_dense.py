@@ -13,17 +13,17 @@ import os
 import numpy as np
 import pytest
 
-if "DISPLAY" not in os.environ:  # as vqtam.robot.mujoco does, before mujoco's first import
+if "DISPLAY" not in os.environ:  # as vqtam.robot.plants.mujoco does, before mujoco's first import
     os.environ.setdefault("MUJOCO_GL", "egl")
 pytest.importorskip("mujoco")
 
 from vqtam import TrajectoryModel
 from vqtam.robot import KinematicPuma, Supervisor, get_eight
-from vqtam.robot.dense import dense_eight, min_segment_time, reproduce_dense
-from vqtam.robot.dense_score import score_dense
-from vqtam.robot.kinematics import ee_positions, puma560
-from vqtam.robot.mujoco.plant import MujocoPuma
-from vqtam.robot.supervisor import PUMA560_JOINT_SPEED
+from vqtam.robot.loop.dense import dense_eight, min_segment_time, reproduce_dense
+from vqtam.robot.loop.dense_score import score_dense
+from vqtam.robot.plants.kinematics import ee_positions, puma560
+from vqtam.robot.plants.mujoco.plant import MujocoPuma
+from vqtam.robot.safety.supervisor import PUMA560_JOINT_SPEED
 
 DT = 1e-3
 STRIDE = 20  # a via point every 20 ms
@@ -88,7 +88,7 @@ def test_track_is_the_servo_of_command_fed_one_sample_per_step():
     a, b = MujocoPuma(q0=desired[0]), MujocoPuma(q0=desired[0])
     a.command(desired[400])
     n = round(a.settle_time / a.dt)
-    from vqtam.robot.mujoco.plant import _quintic
+    from vqtam.robot.plants.mujoco.plant import _quintic
 
     q, qd, qdd = _quintic(desired[0], desired[400], round(0.7 * n), a.dt)
     hold = np.repeat(desired[400][None, :], n - len(q), axis=0)
@@ -116,7 +116,7 @@ def test_track_refuses_a_bad_reference():
 def test_track_trips_the_drive_on_a_reference_the_arm_cannot_follow():
     plant = MujocoPuma()
     q = plant.read().q
-    from vqtam.robot.mujoco.plant import ProtectiveStop
+    from vqtam.robot.plants.mujoco.plant import ProtectiveStop
 
     with pytest.raises(ProtectiveStop, match="after 1 control tick") as info:
         plant.track(q + np.deg2rad([0, 5, 0, 0, 0, 0]))  # 5 deg in 1 ms

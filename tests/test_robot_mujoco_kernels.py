@@ -15,7 +15,7 @@ SCRIPT = """
 import sys
 import numpy as np
 from vqtam.robot import get_eight
-from vqtam.robot.mujoco import MujocoPuma
+from vqtam.robot.plants.mujoco import MujocoPuma
 e = get_eight("vertical_gerono")
 plant = MujocoPuma(payload_kg=2.0, q0=e.joints[0])
 out = []

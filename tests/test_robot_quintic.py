@@ -11,7 +11,7 @@ pytest.importorskip("roboticstoolbox")
 import roboticstoolbox as rtb
 
 from vqtam.robot import get_eight
-from vqtam.robot.quintic import jtraj, mstraj
+from vqtam.robot.paths.quintic import jtraj, mstraj
 
 joints = st.lists(st.floats(-3.0, 3.0), min_size=6, max_size=6).map(np.array)
 

@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from vqtam.robot.small_solve import solve_small
+from vqtam.robot.plants.small_solve import solve_small
 
 
 @pytest.mark.kernels

@@ -22,7 +22,7 @@ from vqtam.robot import (
     read_log,
     reproduce,
 )
-from vqtam.robot.supervisor import PUMA560_JOINT_SPEED
+from vqtam.robot.safety.supervisor import PUMA560_JOINT_SPEED
 
 EIGHT = get_eight("vertical_gerono")
 V = PUMA560_JOINT_SPEED
@@ -66,7 +66,7 @@ def dynamic():
 
 def mujoco():
     pytest.importorskip("mujoco")
-    from vqtam.robot.mujoco import MujocoPuma
+    from vqtam.robot.plants.mujoco import MujocoPuma
 
     return MujocoPuma(q0=EIGHT.cycle[0], record=True, settle_time=0.3)
 
@@ -136,7 +136,7 @@ def test_torque_saturation_is_counted_in_the_log(kind, tmp_path):
 
 
 def test_the_dynamic_pumas_torque_limits_are_the_cited_ones_and_clip():
-    from vqtam.robot.mujoco.model import PUMA_TORQUE_LIMITS
+    from vqtam.robot.plants.mujoco.model import PUMA_TORQUE_LIMITS
 
     plant = dynamic()
     assert np.array_equal(plant.torque_limits, PUMA_TORQUE_LIMITS)

@@ -28,9 +28,9 @@ from vqtam.robot import (
     reproduce,
 )
 from vqtam.robot.files import journal_path
-from vqtam.robot.kinematics import arm_points, puma560
-from vqtam.robot.loop_start import start_path
-from vqtam.robot.supervisor import PUMA560_JOINT_SPEED
+from vqtam.robot.loop.start import start_path
+from vqtam.robot.plants.kinematics import arm_points, puma560
+from vqtam.robot.safety.supervisor import PUMA560_JOINT_SPEED
 
 EIGHT = get_eight("vertical_gerono")
 DEG = np.pi / 180
@@ -230,7 +230,7 @@ def test_a_mujoco_arm_stopped_inside_an_obstacle_is_held():
     # the plant's own obstacle (the supervisor knows none) sits on link 3 at the start: the
     # first physics step stops the arm; before, the contacts of the "held" arm threw it 150 deg
     pytest.importorskip("mujoco")
-    from vqtam.robot.mujoco import MujocoPuma
+    from vqtam.robot.plants.mujoco import MujocoPuma
 
     start = EIGHT.cycle[0]
     c = arm_points(start, puma560())[0][-2]

@@ -243,7 +243,7 @@ def test_a_state_far_from_anything_learned_stops_before_the_next_setpoint(model,
 
 
 def test_fast_path_novelty_equals_model_novelty(model):
-    from vqtam.robot.loop import _FastStepper, _stepper
+    from vqtam.robot.loop.closed import _FastStepper, _stepper
 
     rng = np.random.default_rng(0)
     h = model.start_histories_[0] + rng.normal(0, 0.05, (2, 6))

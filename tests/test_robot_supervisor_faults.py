@@ -23,10 +23,10 @@ from vqtam.robot import (
     reproduce,
     teach,
 )
-from vqtam.robot.dense import dense_eight, min_segment_time, reproduce_dense
-from vqtam.robot.kinematics import arm_points, ee_positions
-from vqtam.robot.obstacles import Sphere
-from vqtam.robot.supervisor import PUMA560_JOINT_SPEED
+from vqtam.robot.loop.dense import dense_eight, min_segment_time, reproduce_dense
+from vqtam.robot.plants.kinematics import arm_points, ee_positions
+from vqtam.robot.plants.obstacles import Sphere
+from vqtam.robot.safety.supervisor import PUMA560_JOINT_SPEED
 
 EIGHT = get_eight("vertical_gerono")
 K = 3  # the step at which faults are injected

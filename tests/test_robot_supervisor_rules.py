@@ -11,10 +11,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from vqtam.robot import KinematicPuma, Measurement, Supervisor
-from vqtam.robot.collision import ArmSkeleton, _dh_origins
-from vqtam.robot.kinematics import arm_points, ee_positions, frame_origins, puma560
-from vqtam.robot.obstacles import Box, Floor, Sphere
-from vqtam.robot.watchdog import ReadWatchdog
+from vqtam.robot.loop.watchdog import ReadWatchdog
+from vqtam.robot.plants.kinematics import arm_points, ee_positions, frame_origins, puma560
+from vqtam.robot.plants.obstacles import Box, Floor, Sphere
+from vqtam.robot.safety.collision import ArmSkeleton, _dh_origins
 
 DEG = np.pi / 180
 ROBOT = puma560()

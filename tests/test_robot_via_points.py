@@ -16,7 +16,7 @@ from vqtam.robot import (
     read_via_points,
     resolve_arm,
 )
-from vqtam.robot.arms import nominal_pose
+from vqtam.robot.plants.arms import nominal_pose
 
 
 def _tool(robot):

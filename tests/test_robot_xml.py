@@ -8,7 +8,7 @@ import pytest
 mujoco = pytest.importorskip("mujoco")
 
 from vqtam.cli import main  # noqa: E402
-from vqtam.robot.mujoco.model import PUMA_TORQUE_LIMITS, puma560_model  # noqa: E402
+from vqtam.robot.plants.mujoco.model import PUMA_TORQUE_LIMITS, puma560_model  # noqa: E402
 
 
 def test_robot_xml_writes_a_model_that_loads_back(tmp_path, capsys):

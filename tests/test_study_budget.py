@@ -9,7 +9,7 @@ import textwrap
 import pytest
 
 from vqtam.study import budget
-from vqtam.study.precompile import GROUPS, compile_group
+from vqtam.study.runner.precompile import GROUPS, compile_group
 
 
 def test_laps_book_each_stretch_to_its_name_and_add_repeated_names():
@@ -62,7 +62,7 @@ def test_summary_sums_over_trials_shares_add_up_and_compilation_comes_last():
 def test_the_study_times_every_experiment_and_the_report_shows_the_shares(tiny_study):
     from vqtam.report import Table
     from vqtam.study import report_beyond
-    from vqtam.study.report_tables import Context
+    from vqtam.study.report.tables import Context
 
     names = {r["experiment"] for r in tiny_study.tables["budget"]}
     assert {
@@ -97,9 +97,9 @@ def test_the_groups_compile_every_kernel_the_trials_use(tmp_path):
         """
         from numba.core import event
         from vqtam.study import StudySettings, e9_recovery
-        from vqtam.study.experiments import kinematic_unit
-        from vqtam.study.precompile import GROUPS, compile_group
-        from vqtam.study.sweep import run_trials
+        from vqtam.study.experiments.paper import kinematic_unit
+        from vqtam.study.runner.precompile import GROUPS, compile_group
+        from vqtam.study.runner.sweep import run_trials
         for g in GROUPS:
             compile_group(g)
         names = []

@@ -2,7 +2,7 @@
 
 import pytest
 
-import vqtam.study.report as study_report
+import vqtam.study.report.write as study_report
 from vqtam.cli import main
 from vqtam.study import StudySettings, sweep
 

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from vqtam.study.cth_rule import agreement_unit, nearest_state_successor
+from vqtam.study.experiments.cth_rule import agreement_unit, nearest_state_successor
 
 
 def _eight():

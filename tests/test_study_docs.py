@@ -13,7 +13,7 @@ from vqtam.study.claims.stability import (
     resample_tables,
     stability_text,
 )
-from vqtam.study.docs_blocks import (
+from vqtam.study.report.docs_blocks import (
     DOCS_NUMBERS,
     check_docs,
     doc_files,

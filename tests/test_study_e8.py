@@ -1,4 +1,4 @@
-"""vqtam.study.e8_stretch: memory against the length of the repeated stretch."""
+"""vqtam.study.experiments.e8_stretch: memory against the length of the repeated stretch."""
 
 import numpy as np
 import pytest
@@ -14,7 +14,7 @@ def _settings(**kw):
 @pytest.mark.parametrize("geometry", sorted(e8.GEOMETRIES))
 @pytest.mark.parametrize("stretch", [1, 2, 3, 4])
 def test_trajectories_pass_their_stretch_twice(geometry, stretch):
-    from vqtam.robot.kinematics import ee_positions
+    from vqtam.robot.plants.kinematics import ee_positions
 
     t = e8.stretch_trajectory(stretch, geometry)
     m = 3

@@ -1,4 +1,4 @@
-"""vqtam.study.e9_recovery: back to the eight from a wrong start."""
+"""vqtam.study.experiments.e9_recovery: back to the eight from a wrong start."""
 
 import numpy as np
 import pytest

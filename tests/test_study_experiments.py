@@ -5,7 +5,7 @@ import pytest
 
 from vqtam.robot import EIGHT_NAMES, get_eight
 from vqtam.study import StudySettings
-from vqtam.study.experiments import dynamic_unit, kinematic_unit, n_training_pairs
+from vqtam.study.experiments.paper import dynamic_unit, kinematic_unit, n_training_pairs
 
 TINY = StudySettings.tiny()
 MEASURES = {"nrmse_setpoints", "nrmse_measured", "nrmse_retrieval", "in_order", "whole_eight"}

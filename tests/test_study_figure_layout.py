@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from vqtam.study import figure_check, figure_style
-from vqtam.study.report import FIGURES, render_figures
+from vqtam.study.report.write import FIGURES, render_figures
 from vqtam.study.settings import StudySettings
 
 

@@ -48,7 +48,7 @@ def test_a_joint_that_does_not_move_is_marked_not_plotted_as_signal(tiny_study):
 
 
 def test_fig3_panels_are_large_enough_to_see_the_arm(tiny_study):
-    from vqtam.study.figure_style import DPI
+    from vqtam.study.report.figure_style import DPI
 
     fig = figures.e1_states(tiny_study, 2)
     width_in = fig.axes[0].get_position().width * fig.get_figwidth()

@@ -10,7 +10,7 @@ import numpy as np
 
 from vqtam.study.claims import evaluate_claims
 from vqtam.study.claims.training import c6a_numbers
-from vqtam.study.summary import summarize
+from vqtam.study.report.summary import summarize
 
 
 def _on_mujoco_with_a_stuck_stress_condition(result):

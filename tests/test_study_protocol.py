@@ -5,7 +5,7 @@ import pytest
 
 from vqtam import TrajectoryModel, nrmse
 from vqtam.robot import KinematicPuma, figure_eights, get_eight, reproduce
-from vqtam.study.protocol import (
+from vqtam.study.runner.protocol import (
     InputNoise,
     fit_method,
     learned_bytes,
@@ -160,7 +160,7 @@ def _path(states):
     ],
 )
 def test_lobes_retraced_at_its_boundaries(states, n):
-    from vqtam.study.protocol import lobes_retraced
+    from vqtam.study.runner.protocol import lobes_retraced
 
     tol = order_tolerance(EIGHT)
     assert lobes_retraced(EIGHT, _path(states), tol) == n
@@ -169,7 +169,7 @@ def test_lobes_retraced_at_its_boundaries(states, n):
 
 
 def test_one_step_reads_the_recorded_windows_without_carry_over():
-    from vqtam.study.protocol import one_step
+    from vqtam.study.runner.protocol import one_step
 
     taught = teach_eight(EIGHT, 0.0, 0)
     tol = order_tolerance(EIGHT)
@@ -185,7 +185,7 @@ def test_one_step_reads_the_recorded_windows_without_carry_over():
 
 
 def test_sensor_noise_stays_in_the_delay_line():
-    from vqtam.study.protocol import SensorNoise
+    from vqtam.study.runner.protocol import SensorNoise
 
     class Echo:
         memory, n_dims_, start_histories_ = 2, 6, []

@@ -3,7 +3,7 @@
 import json
 import re
 
-from vqtam.study.report import FIGURES, headline_rows, raw_tables, write_study_report
+from vqtam.study.report.write import FIGURES, headline_rows, raw_tables, write_study_report
 
 
 def test_the_report_embeds_every_figure_and_states_every_claim(tiny_study, tmp_path):

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from vqtam.study import StudySettings, run_study
-from vqtam.study.run import DETERMINISTIC_TABLES, build_tasks
+from vqtam.study.runner.run import DETERMINISTIC_TABLES, build_tasks
 
 
 def test_tiny_study_has_every_table(tiny_study):

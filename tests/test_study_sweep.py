@@ -5,7 +5,7 @@ import time
 import pytest
 
 from vqtam.study import sweep
-from vqtam.study.sweep import Task, check_scheduler, run_trials
+from vqtam.study.runner.sweep import Task, check_scheduler, run_trials
 
 
 def _slow_square(x, delay):

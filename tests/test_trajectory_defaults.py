@@ -82,7 +82,7 @@ def test_the_paper_preset_is_the_papers_configuration(eight):
 
 def test_the_study_fits_vqtam_with_the_paper_preset(eight):
     from vqtam.study import PAPER_MODEL
-    from vqtam.study.protocol import fit_method
+    from vqtam.study.runner.protocol import fit_method
 
     m = fit_method("VQTAM", eight, dict(PAPER_MODEL), 0)
     assert m.preset == "paper" and m.lag_ == 1

@@ -2,7 +2,7 @@
 
 The attack: a process runs trials on two joblib (loky) workers that sleep, and is killed with
 SIGKILL while they run. Through :func:`vqtam._workers.run_in_worker` (core) and
-:func:`vqtam.study.sweep.run_trials` (the study extra) the workers are gone within seconds; through a plain ``joblib.Parallel`` (the control, the case built to fail) they
+:func:`vqtam.study.runner.sweep.run_trials` (the study extra) the workers are gone within seconds; through a plain ``joblib.Parallel`` (the control, the case built to fail) they
 outlive their parent, which shows the check can see an orphan.
 """
 
@@ -34,7 +34,7 @@ _SCRIPT = textwrap.dedent(
     if __name__ == "__main__":
         folder, how = sys.argv[1], sys.argv[2]
         if how == "run_trials":
-            from vqtam.study.sweep import Task, run_trials
+            from vqtam.study.runner.sweep import Task, run_trials
             run_trials([Task(nap, {"folder": folder}) for _ in range(2)], n_jobs=2)
         elif how == "run_in_worker":
             from joblib import Parallel, delayed
@@ -83,7 +83,7 @@ def _workers_after_kill(tmp_path: Path, how: str, wait_s: float) -> list[int]:
 
 def _has_study_extra() -> bool:
     try:
-        import vqtam.study.sweep  # noqa: F401
+        import vqtam.study.runner.sweep  # noqa: F401
     except ImportError:  # MissingExtra: the floors run has the core only
         return False
     return True

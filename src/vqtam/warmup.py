@@ -8,7 +8,8 @@ inputs, for the kernels of every extra that is installed:
 - core (always): the fast paths of the three outputs (winner, LLM, KSOM) with both
   neighbourhoods, the validated one-row predictor, the batch map (with its pruned pass) and the
   screened winner search;
-- ``robot``: the arm-skeleton kernels of the collision checks (:mod:`vqtam.robot.collision`);
+- ``robot``: the arm-skeleton kernels of the collision checks
+(:mod:`vqtam.robot.safety.collision`);
 - ``lfd``: the dynamic-time-warping distance of the LASA benchmark.
 
 The ``./run`` bootstrap calls ``vqtam warmup`` after installing; ``pip`` users run it once
@@ -72,7 +73,7 @@ def _search() -> None:
 
 
 def _collision() -> None:
-    from vqtam.robot.collision import _dh_origins, _sweep_dh
+    from vqtam.robot.safety.collision import _dh_origins, _sweep_dh
 
     n = 6
     z = np.zeros(n)

@@ -89,7 +89,7 @@ the first pass, so CTH stays in one lobe. VQTAM with memory 1 does not: the neur
 at the crossing learns the blend of both successors, and the study's C1 measures no lobe
 retraced (see the report's C1 row). Measured on the eights, the whole recall is one rule:
 the recorded state nearest to s(t), its successor, the predecessor breaking the tie at the
-crossing (:func:`vqtam.study.cth_rule.nearest_state_successor`; the study reports the
+crossing (:func:`vqtam.study.experiments.cth_rule.nearest_state_successor`; the study reports the
 agreement on 1,600 noisy inputs beside C4b).
 
 References

@@ -16,6 +16,8 @@ import argparse
 import importlib
 import sys
 
+from .errors import CLIError
+
 __all__ = ["CLIError", "build_parser", "main"]
 
 # Modules that contribute verbs, in the order they appear in ``vqtam --help``.
@@ -27,10 +29,6 @@ _VERB_MODULES = (
     "vqtam.cli.study",
     "vqtam.cli.warmup",
 )
-
-
-class CLIError(Exception):
-    """An error the user can fix; printed without a traceback, exit status 2."""
 
 
 class _Parser(argparse.ArgumentParser):

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from ..sizing import MapSizeWarning, map_size_problem
-from . import CLIError
+from .errors import CLIError
 from .types import finite_float, nonneg_float, nonneg_int, positive_int
 
 __all__ = ["INITIAL_HELP", "register"]

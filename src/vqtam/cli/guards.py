@@ -19,7 +19,7 @@ from pathlib import Path
 from .._extras import extra_of, require
 from .._validation import available_memory
 from ..io import check_output_path
-from . import CLIError
+from .errors import CLIError
 
 __all__ = ["VERB_EXTRAS", "available_memory", "check_args", "check_memory", "check_ticks"]
 

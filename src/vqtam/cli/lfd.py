@@ -10,7 +10,7 @@ import argparse
 import shlex
 from pathlib import Path
 
-from . import CLIError
+from .errors import CLIError
 from .types import names, nonneg_int, positive_int
 
 __all__ = ["register"]

@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from . import CLIError
+from .errors import CLIError
 from .supervisor_options import bound
 from .types import finite_float
 
@@ -58,7 +58,7 @@ def make_plant_from_args(args: argparse.Namespace, q0):
     if getattr(args, "robot_file", None) is not None:
         if args.plant != "mujoco":
             raise CLIError("--robot-file needs --plant mujoco")
-        from ..robot.mujoco import plant_from_file
+        from ..robot.plants.mujoco import plant_from_file
 
         _refuse_for_file(args)
         kw = _plant_kwargs(args, q0)
@@ -93,8 +93,8 @@ def _refuse_for_file(args: argparse.Namespace) -> None:
 
 
 def add_plant_options(p: argparse.ArgumentParser) -> None:
-    from ..robot.arms import ARM_NAMES
-    from ..robot.dynamic import CONTROLLERS
+    from ..robot.plants.arms import ARM_NAMES
+    from ..robot.plants.dynamic import CONTROLLERS
 
     g = p.add_argument_group("simulated plant")
     g.add_argument(

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import CLIError
+from .errors import CLIError
 
 __all__ = ["MAX_FRAMES", "MAX_PANELS", "check_plot_outputs", "refuse_memory_stop", "subsample"]
 

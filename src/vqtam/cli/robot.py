@@ -19,8 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
-from . import CLIError
 from .core import INITIAL_HELP
+from .errors import CLIError
 from .plant_options import add_plant_options, make_plant_from_args
 from .requests import (
     MAX_FRAMES,
@@ -37,7 +37,7 @@ __all__ = ["register"]
 
 def _robot_name(args: argparse.Namespace) -> str:
     """The canonical name of ``--robot`` (a bad name is one line, exit 2)."""
-    from ..robot.arms import arm_name
+    from ..robot.plants.arms import arm_name
 
     return arm_name(args.robot)
 
@@ -47,8 +47,8 @@ def _cmd_teach(args: argparse.Namespace) -> int:
     from ..io import read_trajectory, write_trajectory
     from ..robot import EIGHT_NAMES, eight_for, read_joint_state_bag, resolve_arm
     from ..robot import teach as teach_fn
-    from ..robot.teach import TeachingFault
-    from ..robot.via_points import joint_via_points, read_via_points
+    from ..robot.loop.teach import TeachingFault
+    from ..robot.paths.via_points import joint_via_points, read_via_points
 
     robot = _robot_name(args)
     if args.list:
@@ -127,7 +127,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     if getattr(args, "video", None) is not None:  # checked before the run, not after it
         if args.plant != "mujoco":
             raise CLIError("--video needs --plant mujoco (use `vqtam plot --gif` for the others)")
-        from ..robot.mujoco.render import check_video_path
+        from ..robot.plants.mujoco.render import check_video_path
 
         check_video_path(args.video)
     robot = _robot_name(args)
@@ -210,7 +210,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 def _reproduce_dense(args, model, plant, initial, supervisor, meta, seqs, robot) -> int:
     """``reproduce --dense MODE``: :func:`vqtam.robot.reproduce_dense` at the plant's rate."""
-    from ..robot.dense import reproduce_dense
+    from ..robot.loop.dense import reproduce_dense
 
     if args.steps is not None:
         raise CLIError("--steps counts settled setpoints; with --dense give --duration SECONDS")
@@ -267,7 +267,7 @@ def _saturation(log) -> str:
 def _write_video(plant, path: Path) -> None:
     if not hasattr(plant, "trace") or not hasattr(plant, "model"):
         raise CLIError("--video needs --plant mujoco (use `vqtam plot --gif` for the others)")
-    from ..robot.mujoco.render import RenderUnavailable, render_run
+    from ..robot.plants.mujoco.render import RenderUnavailable, render_run
 
     try:
         render_run(plant, path)

@@ -1,6 +1,6 @@
 """``vqtam robot-xml``: write the MuJoCo PUMA 560 the plant simulates, as an MJCF file.
 
-The file is the model :class:`vqtam.robot.mujoco.MujocoPuma` builds with the same options
+The file is the model :class:`vqtam.robot.plants.mujoco.MujocoPuma` builds with the same options
 (payload, friction, mass and inertia errors, torque scale, obstacles), meshes inline; open it
 in MuJoCo's viewer (``python -m mujoco.viewer --mjcf FILE``) to see what the runs simulate.
 """
@@ -16,7 +16,7 @@ __all__ = ["register"]
 
 
 def _cmd_robot_xml(args: argparse.Namespace) -> int:
-    from ..robot.mujoco.model import PUMA_TORQUE_LIMITS, write_mjcf
+    from ..robot.plants.mujoco.model import PUMA_TORQUE_LIMITS, write_mjcf
 
     if args.torque_scale <= 0:
         raise ValueError(f"--torque-scale must be > 0, got {args.torque_scale}")

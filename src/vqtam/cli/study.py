@@ -16,7 +16,7 @@ import sys
 import time
 from pathlib import Path
 
-from . import CLIError
+from .errors import CLIError
 
 __all__ = ["register"]
 
@@ -43,7 +43,7 @@ def _warm_up() -> None:
     """Import the robot toolbox and solve the eights while the workers run the trials."""
     try:
         from ..robot import figure_eights
-        from ..robot.figures import _figure  # noqa: F401 - imports matplotlib's Agg canvas
+        from ..robot.figures.states import _figure  # noqa: F401 - imports matplotlib's Agg canvas
 
         figure_eights()
     except Exception:
@@ -130,14 +130,14 @@ def _cmd_paper(args: argparse.Namespace) -> int:
                 f"--update-docs must name the repository root (README.md and docs/), got "
                 f"{str(docs_root)!r}"
             )
-        from ..study.docs_blocks import check_markers
+        from ..study.report.docs_blocks import check_markers
 
         try:
             check_markers(docs_root)
         except ValueError as exc:
             raise CLIError(f"--update-docs: {exc}") from None
     if args.dask_scheduler is not None:
-        from ..study.sweep import check_scheduler
+        from ..study.runner.sweep import check_scheduler
 
         try:
             n_workers = check_scheduler(args.dask_scheduler)
@@ -204,7 +204,7 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     except (OSError, ValueError) as exc:
         raise CLIError(str(exc).replace("report folder", "--out", 1)) from None
     if docs_root is not None:
-        from ..study.docs_blocks import (
+        from ..study.report.docs_blocks import (
             DOCS_NUMBERS,
             UPDATE_COMMAND,
             doc_numbers,

@@ -108,7 +108,7 @@ def add_supervisor_options(s: argparse._ArgumentGroup) -> None:
         default="auto",
         metavar="DEG_S",
         help="joint speed limits, deg/s: one number, one per joint (comma separated), 'puma' "
-        "(vqtam.robot.supervisor.PUMA560_JOINT_SPEED), 'auto' (the plant's or its model's "
+        "(vqtam.robot.safety.supervisor.PUMA560_JOINT_SPEED), 'auto' (the plant's or its model's "
         "limits; none for the PUMA 560) or 'off' (auto)",
     )
     s.add_argument(
@@ -179,8 +179,8 @@ def _off(value, scale: float | None = None):
 def supervisor_from_args(args: argparse.Namespace, obstacles: list, n_joints: int):
     """The :class:`~vqtam.robot.Supervisor` of the options (degrees/mm -> radians/metres)."""
     from ..robot import Supervisor
-    from ..robot.supervisor import PUMA560_JOINT_SPEED
-    from . import CLIError
+    from ..robot.safety.supervisor import PUMA560_JOINT_SPEED
+    from .errors import CLIError
 
     step = _off(args.max_step_deg, np.pi / 180)
     speed = args.max_speed_deg
@@ -222,7 +222,7 @@ def supervisor_from_args(args: argparse.Namespace, obstacles: list, n_joints: in
 
 def add_dense_options(p: argparse.ArgumentParser) -> None:
     """``--dense MODE`` and its timing: reproduce at the plant's control rate (1 kHz)."""
-    from ..robot.dense import MODES
+    from ..robot.loop.dense import MODES
 
     d = p.add_argument_group("control rate (reproduce_dense)")
     d.add_argument(

@@ -21,30 +21,83 @@ The paper's Fig. 2 as a library, on roboticstoolbox-python's PUMA 560 (imported 
 :func:`parse_obstacle`     ``floor:z=Z``, ``sphere:X,Y,Z,R``, ``box:...`` specs
 files                      :func:`read_log`, :func:`write_log`, :func:`read_joint_state_bag`,
                            :func:`write_joint_state_bag`
-figures                    :mod:`vqtam.robot.figures` (matplotlib, imported on use)
+figures                    :mod:`vqtam.robot.figures.states` (matplotlib, imported on use)
 =========================  =====================================================================
 
 Radians and metres throughout; degrees only in messages, figures and CLI flags.
 """
 
-from .arms import ARM_NAMES, ArmUnavailableError, resolve_arm
-from .dense import dense_eight, reproduce_dense
-from .dense_score import DenseScore, score_dense
-from .dynamic import CONTROLLERS, DynamicArm, DynamicPuma
-from .eights import EIGHT_NAMES, Eight, figure_eights, get_eight
+from .._moved import install as _install_moved
 from .files import read_joint_state_bag, read_log, write_joint_state_bag, write_log
-from .ik import UnreachableError, ik_path
-from .kinematic import KinematicArm, KinematicPuma
-from .kinematics import arm_points, ee_positions, frame_origins, puma560
-from .log import ReproductionLog
-from .loop import reproduce
-from .obstacles import OBSTACLE_KINDS, Box, Floor, Obstacle, Sphere, parse_obstacle
-from .placement import eight_for, place_eight
-from .plant import PLANTS, Measurement, Plant, make_plant
-from .rigid_body import perturbed_arm, perturbed_puma560
-from .supervisor import STOP_REASONS, Stop, Supervisor
-from .teach import teach
-from .via_points import joint_via_points, read_via_points
+from .files.log import ReproductionLog
+from .loop.closed import reproduce
+from .loop.dense import dense_eight, reproduce_dense
+from .loop.dense_score import DenseScore, score_dense
+from .loop.teach import teach
+from .paths.eights import EIGHT_NAMES, Eight, figure_eights, get_eight
+from .paths.ik import UnreachableError, ik_path
+from .paths.placement import eight_for, place_eight
+from .paths.via_points import joint_via_points, read_via_points
+from .plants.arms import ARM_NAMES, ArmUnavailableError, resolve_arm
+from .plants.dynamic import CONTROLLERS, DynamicArm, DynamicPuma
+from .plants.kinematic import KinematicArm, KinematicPuma
+from .plants.kinematics import arm_points, ee_positions, frame_origins, puma560
+from .plants.obstacles import OBSTACLE_KINDS, Box, Floor, Obstacle, Sphere, parse_obstacle
+from .plants.plant import PLANTS, Measurement, Plant, make_plant
+from .plants.rigid_body import perturbed_arm, perturbed_puma560
+from .safety.supervisor import STOP_REASONS, Stop, Supervisor
+
+# the flat layout's module names, answered by the modules at their new places
+_install_moved(
+    "vqtam.robot",
+    {
+        "plant": "plants.plant",
+        "kinematic": "plants.kinematic",
+        "dynamic": "plants.dynamic",
+        "rigid_body": "plants.rigid_body",
+        "arms": "plants.arms",
+        "kinematics": "plants.kinematics",
+        "obstacles": "plants.obstacles",
+        "mujoco": "plants.mujoco",
+        "small_solve": "plants.small_solve",
+        "arm_check": "plants.arm_check",
+        "arm_geometry": "plants.arm_geometry",
+        "time_scaling": "plants.time_scaling",
+        "loop_cycle": "loop.cycle",
+        "loop_start": "loop.start",
+        "loop_end": "loop.end",
+        "reference": "loop.reference",
+        "watchdog": "loop.watchdog",
+        "dense": "loop.dense",
+        "dense_per_step": "loop.dense_per_step",
+        "dense_via_points": "loop.dense_via_points",
+        "dense_score": "loop.dense_score",
+        "teach": "loop.teach",
+        "signals": "loop.signals",
+        "supervisor": "safety.supervisor",
+        "rules": "safety.rules",
+        "motion_rules": "safety.motion_rules",
+        "setpoint_rules": "safety.setpoint_rules",
+        "thresholds": "safety.thresholds",
+        "collision": "safety.collision",
+        "arm_collision": "safety.arm_collision",
+        "capsule_kernels": "safety.capsule_kernels",
+        "log": "files.log",
+        "logfile": "files.logfile",
+        "journal": "files.journal",
+        "bags": "files.bags",
+        "eights": "paths.eights",
+        "dense_paths": "paths.dense_paths",
+        "placement": "paths.placement",
+        "ik": "paths.ik",
+        "via_points": "paths.via_points",
+        "quintic": "paths.quintic",
+        "eights_joints": "paths.eights_joints",
+        "analytic_ik": "paths.analytic_ik",
+        "figure_parts": "figures.parts",
+        "animation": "figures.animation",
+    },
+)
 
 __all__ = [
     "ARM_NAMES",

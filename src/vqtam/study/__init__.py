@@ -20,13 +20,46 @@
 """
 
 from .._extras import require as _require
+from .._moved import install as _install_moved
 from .claims import VERDICTS, Claim, evaluate_claims
-from .report import write_study_report
-from .run import StudyResult, run_study
+from .report.write import write_study_report
+from .runner.run import StudyResult, run_study
+from .runner.sweep import Task, run_trials
 from .settings import PAPER_MODEL, RobotCondition, StudySettings
-from .sweep import Task, run_trials
 
 _require("study", "vqtam.study")  # one line with the pip command when the extra is missing
+
+
+# the flat layout's module names, answered by the modules at their new places
+_install_moved(
+    "vqtam.study",
+    {
+        "e8_paths": "experiments.e8_paths",
+        "e8_stretch": "experiments.e8_stretch",
+        "e9_recovery": "experiments.e9_recovery",
+        "_extra": "experiments._extra",
+        "e1_noise_ratio": "experiments.e1_noise_ratio",
+        "cth_rule": "experiments.cth_rule",
+        "protocol": "runner.protocol",
+        "protocol_measure": "runner.protocol_measure",
+        "protocol_noise": "runner.protocol_noise",
+        "sweep": "runner.sweep",
+        "run": "runner.run",
+        "budget": "runner.budget",
+        "precompile": "runner.precompile",
+        "report_beyond": "report.beyond",
+        "report_paper": "report.paper",
+        "report_tables": "report.tables",
+        "summary": "report.summary",
+        "figures": "report.figures",
+        "figures_beyond": "report.figures_beyond",
+        "figures_readings": "report.figures_readings",
+        "figure_style": "report.figure_style",
+        "figure_check": "report.figure_check",
+        "figures_paths": "report.figures_paths",
+        "docs_blocks": "report.docs_blocks",
+    },
+)
 
 __all__ = [
     "PAPER_MODEL",

@@ -15,8 +15,8 @@ from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 from .._validation import check_choice, check_int, check_real
-from .e8_stretch import E8Settings
-from .e9_recovery import E9Settings
+from .experiments.e8_stretch import E8Settings
+from .experiments.e9_recovery import E9Settings
 
 __all__ = ["PAPER_MODEL", "RobotCondition", "StudySettings"]
 
@@ -91,7 +91,7 @@ class StudySettings:
     n_seeds : int
         Seeds per eight: seed s gives the teaching noise, the training seed, the plant's
         tracking noise and the input noise of one run
-        (:func:`vqtam.study.protocol.unit_seeds`).
+        (:func:`vqtam.study.runner.protocol.unit_seeds`).
     base_seed : int
         Entropy of every seed sequence.
     tracking_std_deg : float
@@ -130,7 +130,7 @@ class StudySettings:
         eight ``figure_eight`` to show that ``settle_time`` is long enough.
     plant : {"dynamic", "mujoco"}
         The plant of E6's robot conditions: :class:`vqtam.robot.DynamicPuma` or
-        :class:`vqtam.robot.mujoco.MujocoPuma` (see :meth:`with_plant`).
+        :class:`vqtam.robot.plants.mujoco.MujocoPuma` (see :meth:`with_plant`).
     cost_seeds : int
         Seeds per eight whose fits and steps are timed for E7.
     figure_eight : int
@@ -150,9 +150,10 @@ class StudySettings:
         The epoch counts of those extra Gaussians (fewer than ``epochs``: below 10 epochs no
         map has learned the eight, measured, so C5 does not judge them).
     e8 : E8Settings
-        E8, memory against the length of a repeated stretch (:mod:`vqtam.study.e8_stretch`).
+        E8, memory against the length of a repeated stretch
+        (:mod:`vqtam.study.experiments.e8_stretch`).
     e9 : E9Settings
-        E9, back to the eight from a wrong start (:mod:`vqtam.study.e9_recovery`).
+        E9, back to the eight from a wrong start (:mod:`vqtam.study.experiments.e9_recovery`).
     n_resamples : int
         Bootstrap resamples of the seeds behind each verdict's stability
         (:mod:`vqtam.study.claims.stability`; the measured records are reused, nothing reruns).

@@ -1,7 +1,8 @@
 """The paper's claims as data: each a rule over named numbers, its wording a template.
 
 Every verdict is one of :data:`VERDICTS` and comes out of the numbers of a
-:class:`~vqtam.study.run.StudyResult` through the rule printed with it; nothing is written in
+:class:`~vqtam.study.runner.run.StudyResult` through the rule printed with it; nothing is written
+in
 advance. A claim is a :class:`ClaimSpec`:
 
 - ``numbers(tables, settings) -> dict``: the *named numbers* (degrees where angles). Names
@@ -63,7 +64,8 @@ Test each rule at its boundaries by calling ``spec.judge(numbers)`` on hand-made
 
 Shared definitions: *the eight is reproduced* (``whole_eight``): the setpoints reach all 7
 distinct states of the recorded eight, each from its predecessor on the eight
-(:func:`vqtam.study.protocol.measure`); *reliably*: in at least :data:`RELIABLE` of the runs;
+(:func:`vqtam.study.runner.protocol.measure`); *reliably*: in at least :data:`RELIABLE` of the
+runs;
 *significant*: a paired t-test (same eight, seed, teaching, training seed and noise) at 5 %,
 and for every count of significant levels of a grid Holm-corrected across that grid.
 """
@@ -110,7 +112,8 @@ def spec(claim_id: str) -> ClaimSpec:
 
 
 def evaluate_claims(result) -> list[Claim]:
-    """Every registered claim with its verdict, from a :class:`~vqtam.study.run.StudyResult`."""
+    """Every registered claim with its verdict, from a
+    :class:`~vqtam.study.runner.run.StudyResult`."""
     return [evaluate(s, result.tables, result.settings) for s in CLAIMS]
 
 

@@ -99,7 +99,7 @@ def levels_by_sign(
         ``level``, ``diff_deg``, ``ci95_deg``, ``p`` (paired t-test, uncorrected) and
         ``sign`` (-1: a significantly lower after Holm, +1: higher, 0: neither).
     """
-    from ..summary import paired_rows
+    from ..report.summary import paired_rows
 
     return [
         {

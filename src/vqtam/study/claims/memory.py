@@ -2,7 +2,7 @@
 
 ``E2`` holds the runs with the crossing taught once (one recorded state reused at both
 passes), ``E2_each_pass`` the runs with the crossing recorded at each pass (two independent
-noisy recordings); see :mod:`vqtam.study.protocol`.
+noisy recordings); see :mod:`vqtam.study.runner.protocol`.
 """
 
 from __future__ import annotations
@@ -150,7 +150,7 @@ def c1_numbers(tables: dict, settings, table: str = "E2") -> dict:
 
 def _ratio_numbers(records: list) -> dict:
     """C1p against the teaching / tracking noise ratio (E1r), and the headline's argument."""
-    from ..e1_noise_ratio import cells
+    from ..experiments.e1_noise_ratio import cells
 
     if not records:
         return {"_ratio": "the noise-ratio grid (E1r) did not run"}

@@ -2,13 +2,13 @@
 
 The paper (section 3.1): the arm reaches only a neighbourhood of each target, so "the
 generated responses should be stable, i.e., close enough to the states of the learned
-trajectory". See :mod:`vqtam.study.e9_recovery`. Judged on VQTAM (winner output) at the
+trajectory". See :mod:`vqtam.study.experiments.e9_recovery`. Judged on VQTAM (winner output) at the
 perturbations up to ``rule_max_deg``; its local-linear output and the look-up table beside it.
 """
 
 from __future__ import annotations
 
-from .. import e9_recovery as e9
+from ..experiments import e9_recovery as e9
 from ._core import Case, ClaimSpec, register
 
 _THRESHOLDS = {"E9_REPRODUCED_SHARE": e9.REPRODUCED_SHARE, "E9_PARTLY_SHARE": e9.PARTLY_SHARE}

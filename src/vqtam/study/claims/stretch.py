@@ -2,13 +2,14 @@
 
 The paper's argument for ``memory >= 2`` (section 4: at the crossing the map needs the current
 and the last state), generalised to a stretch of L states passed twice; see
-:mod:`vqtam.study.e8_stretch`. Judged on VQTAM and on the order (every setpoint nearest the
+:mod:`vqtam.study.experiments.e8_stretch`. Judged on VQTAM and on the order (every setpoint
+nearest the
 state it should be); the accuracy criterion and the look-up table are reported beside it.
 """
 
 from __future__ import annotations
 
-from .. import e8_stretch as e8
+from ..experiments import e8_stretch as e8
 from ._core import Case, ClaimSpec, register
 
 _THRESHOLDS = {"E8_PARTLY_SHARE": e8.PARTLY_SHARE}

@@ -1,0 +1,13 @@
+"""The plants of the loop (the paper's Fig. 2, "robot: measure"): the interface a driver
+implements, the simulated arms (kinematic, dynamic, MuJoCo), the arm models and their world.
+
+=====================  ==========================================================================
+:mod:`.plant`          the :class:`Plant` interface, :class:`Measurement`, the simulated base
+:mod:`.kinematic`      an arm that reaches a neighbourhood of each setpoint
+:mod:`.dynamic`        the toolbox's rigid-body dynamics under a joint controller at 1 kHz
+:mod:`.mujoco`         the PUMA 560 (and any URDF/MJCF arm) in MuJoCo
+:mod:`.rigid_body`     the simulated arm with parametric changes (payload, masses, friction)
+:mod:`.arms`           arm models by name; :mod:`.kinematics` forward kinematics on them
+:mod:`.obstacles`      the world around the arm: floor, boxes, spheres
+=====================  ==========================================================================
+"""

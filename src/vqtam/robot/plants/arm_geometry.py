@@ -1,0 +1,379 @@
+r"""The arm's collision geometry: capsules that cover the link meshes, one model for every plant.
+
+Every check on the arm's shape (the supervisor's obstacle and self-collision rules,
+:mod:`vqtam.robot.safety.arm_collision`; the MuJoCo scene's collision geoms,
+:mod:`vqtam.robot.plants.mujoco.geoms`) uses the :class:`ArmGeometry` of :func:`arm_geometry`:
+
+- **where the shapes come from**: the link meshes rtb-data ships with the toolbox's models, in
+  the link frames of the model (the PUMA 560's ``meshes/UNIMATE/puma560/link{0..6}.stl``, link 0
+  the pedestal and link 6 the wrist flange with its gripper; the Panda's
+  ``meshes/FRANKA-EMIKA/Panda/link{0..7}.stl`` and its hand with the fingers both closed and
+  fully open). An arm without meshes (the UR models: rtb-data has none) gets capsules of
+  radius ``SKELETON_RADIUS`` around its DH skeleton, and is marked ``source="skeleton"``: that is
+  an assumption about its shape, not its shape;
+  The skeleton starts at the shoulder (frame 1), as the old point check did;
+- **how they are covered**: a link's triangles (long ones split until no edge is longer than
+  1/16 of the link) are cut into 1 to 4 slabs along the mesh's principal axis; each slab's
+  convex hull (``scipy.spatial.ConvexHull``) gets the capsule of least volume that contains
+  every hull vertex (axis along the slab's principal direction; radius the largest distance
+  from it, or up to 1.5 times that with shorter ends). A capsule is convex, so it contains the
+  hull and the slab's triangles: **the union of the capsules contains the mesh**, and a
+  distance measured to the capsules is never larger than the distance to the mesh (tested
+  against a brute-force point-to-triangle distance, ``tests/test_robot_geometry.py``). The number
+  of slabs is the smallest within 8 % of the least total volume;
+- **self-collision**: capsules of links that are not adjacent in the chain (the pedestal is
+  link 0), except the pairs closer than 5 cm at the model's working pose or its zero pose
+  (the wrist's links, built into each other: MoveIt's "always in collision" rule).
+
+The geometry is computed once per arm and process (``functools.lru_cache``), from the
+installed files only (nothing is downloaded).
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ["SKELETON_RADIUS", "ArmGeometry", "arm_geometry", "fit_capsule", "mesh_capsules"]
+
+#: Radius of the skeleton capsules of an arm without meshes, metres (an assumption).
+SKELETON_RADIUS = 0.06
+
+_SLABS = (1, 2, 3, 4)
+_PAD = 1e-6  # metres added to every radius: floating-point slack of the cover
+_NEAR = 0.05  # metres: pairs this close at a reference pose are built into each other
+
+
+@dataclass(frozen=True)
+class ArmGeometry:
+    """Capsules of an arm, each fixed in one frame of the toolbox's ``fkine_all``.
+
+    Attributes
+    ----------
+    name : str
+        The arm's name.
+    source : {"meshes", "skeleton"}
+        Fitted to the link meshes, or around the skeleton (no meshes known).
+    frame : ndarray of int, shape (n_caps,)
+        The frame each capsule is fixed in: 0 the base, j link j's frame.
+    p0, p1 : ndarray, shape (n_caps, 3)
+        The segment's ends in that frame, metres.
+    radius : ndarray, shape (n_caps,)
+        Metres.
+    link : ndarray of int, shape (n_caps,)
+        The link a capsule belongs to (0: the fixed base, e.g. the pedestal).
+    labels : tuple of str
+        ``"link j"`` (``"pedestal"``, ``"link 6 (tool)"``), one per capsule.
+    pairs : ndarray of int, shape (n_pairs, 2)
+        Capsule pairs checked for self-collision.
+    meshes : dict
+        link -> triangles (m, 3, 3) in the link's frame, metres (what the capsules cover).
+    """
+
+    name: str
+    source: str
+    frame: np.ndarray
+    p0: np.ndarray
+    p1: np.ndarray
+    radius: np.ndarray
+    link: np.ndarray
+    labels: tuple
+    pairs: np.ndarray
+    meshes: dict
+
+    @property
+    def n_capsules(self) -> int:
+        return len(self.radius)
+
+    def world(self, frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Segment ends in the world, (n_caps, 3) each, for ``frames`` (n + 1, 4, 4)."""
+        T = frames[self.frame]
+        w0 = np.einsum("cij,cj->ci", T[:, :3, :3], self.p0) + T[:, :3, 3]
+        w1 = np.einsum("cij,cj->ci", T[:, :3, :3], self.p1) + T[:, :3, 3]
+        return w0, w1
+
+    def reach(self, robot: Any) -> np.ndarray:
+        r"""R_j, metres (n_joints,): no point of the capsules beyond joint j is farther than
+        R_j from joint j's axis, at any configuration (the sweep bound of
+        :mod:`vqtam.robot.safety.arm_collision`).
+
+        A point p of a capsule of link k >= j is at most
+        :math:`\sum_{i=m+1}^{k} |o_i - o_{i-1}| + |p - o_k|` from the origin :math:`o_m` of
+        the frame m on joint j's axis (m = j - 1 in standard DH, j in modified DH): the
+        distances between consecutive origins of revolute links are constants (measured at
+        a random configuration), |p - o_k| is the capsule's farthest end plus its radius,
+        and the distance to the axis is at most the distance to a point on it.
+        """
+        n = int(robot.n)
+        frames = _fkine_frames(robot, _test_q(robot))
+        hop = np.linalg.norm(np.diff(frames[:, :3, 3], axis=0), axis=1)  # hop[i]: o_i -> o_i+1
+        far = np.maximum(np.linalg.norm(self.p0, axis=1), np.linalg.norm(self.p1, axis=1))
+        far = far + self.radius
+        mdh = bool(getattr(robot, "mdh", 0))
+        out = np.zeros(n)
+        for j in range(1, n + 1):
+            m = j if mdh else j - 1
+            for c in np.flatnonzero(self.link >= j):
+                k = int(self.frame[c])
+                out[j - 1] = max(out[j - 1], hop[m:k].sum() + far[c])
+        return out
+
+
+def _test_q(robot: Any) -> np.ndarray:
+    rng = np.random.default_rng(0)
+    return rng.uniform(-1.0, 1.0, int(robot.n))
+
+
+def _fkine_frames(robot: Any, q: np.ndarray) -> np.ndarray:
+    """The toolbox's frames at q: (n + 1, 4, 4), the base first."""
+    return np.asarray(robot.fkine_all(np.asarray(q, dtype=float)).A, dtype=float)
+
+
+# ---------------------------------------------------------------------- fitting
+def fit_capsule(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """The capsule of least volume (of a few candidates) containing ``points`` (m, 3).
+
+    Returns (p0, p1, r): every point is within r of the segment p0-p1 (tested).
+    """
+    pts = np.asarray(points, dtype=float)
+    c = pts.mean(axis=0)
+    if len(pts) >= 3:
+        _, _, vt = np.linalg.svd(pts - c, full_matrices=False)
+        u, e1, e2 = vt[0], vt[1], np.cross(vt[0], vt[1])
+    else:
+        u, e1, e2 = np.eye(3)
+    rel = pts - c
+    t, x, y = rel @ u, rel @ e1, rel @ e2
+    cx, cy = 0.5 * (x.min() + x.max()), 0.5 * (y.min() + y.max())
+    rho = np.hypot(x - cx, y - cy)
+    base = c + cx * e1 + cy * e2
+    best = None
+    for scale in (1.0, 1.05, 1.15, 1.3, 1.5):
+        r = max(rho.max() * scale, 1e-4)
+        h = np.sqrt(np.maximum(r * r - rho * rho, 0.0))
+        t0, t1 = float(np.min(t + h)), float(np.max(t - h))
+        if t0 > t1:
+            t0 = t1 = 0.5 * (t0 + t1)
+        vol = np.pi * r * r * (t1 - t0) + 4.0 / 3.0 * np.pi * r**3
+        if best is None or vol < best[0]:
+            best = (vol, base + t0 * u, base + t1 * u, r + _PAD)
+    return best[1], best[2], float(best[3])
+
+
+def _subdivide(tri: np.ndarray, max_edge: float) -> np.ndarray:
+    """Split triangles (m, 3, 3) at edge midpoints until no edge is longer than max_edge."""
+    out = []
+    todo = tri
+    for _ in range(12):
+        e = np.linalg.norm(todo - np.roll(todo, 1, axis=1), axis=2).max(axis=1)
+        out.append(todo[e <= max_edge])
+        big = todo[e > max_edge]
+        if not len(big):
+            break
+        a, b, c = big[:, 0], big[:, 1], big[:, 2]
+        ab, bc, ca = (a + b) / 2, (b + c) / 2, (c + a) / 2
+        todo = np.concatenate(
+            [np.stack(s, axis=1) for s in ((a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca))]
+        )
+    else:
+        out.append(todo)
+    return np.concatenate(out)
+
+
+def _hull_points(points: np.ndarray) -> np.ndarray:
+    from scipy.spatial import ConvexHull, QhullError
+
+    pts = np.unique(points, axis=0)
+    if len(pts) < 5:
+        return pts
+    try:
+        return pts[ConvexHull(pts).vertices]
+    except QhullError:  # flat or degenerate: all the points
+        return pts
+
+
+def mesh_capsules(tri: np.ndarray) -> list[tuple[np.ndarray, np.ndarray, float]]:
+    """Capsules (p0, p1, r) whose union contains the triangles ``tri`` (m, 3, 3)."""
+    verts = tri.reshape(-1, 3)
+    span = np.ptp(verts, axis=0).max()
+    tri = _subdivide(tri, max(span / 16.0, 1e-3))
+    c = verts.mean(axis=0)
+    _, _, vt = np.linalg.svd(verts - c, full_matrices=False)
+    t = (tri.mean(axis=1) - c) @ vt[0]
+    options = []
+    for k in _SLABS:
+        edges = np.linspace(t.min(), t.max(), k + 1)
+        slab = np.clip(np.searchsorted(edges, t, side="right") - 1, 0, k - 1)
+        caps = [
+            fit_capsule(_hull_points(tri[slab == s].reshape(-1, 3)))
+            for s in range(k)
+            if np.any(slab == s)
+        ]
+        vol = sum(np.pi * r * r * np.linalg.norm(b - a) + 4 / 3 * np.pi * r**3 for a, b, r in caps)
+        options.append((vol, caps))
+    least = min(v for v, _ in options)
+    return next(caps for v, caps in options if v <= 1.08 * least)
+
+
+# ---------------------------------------------------------------------- the arms' meshes
+def _rt(z: float = 0.0, yaw: float = 0.0, y: float = 0.0) -> np.ndarray:
+    c, s = np.cos(yaw), np.sin(yaw)
+    T = np.eye(4)
+    T[:2, :2] = [[c, -s], [s, c]]
+    T[:3, 3] = [0.0, y, z]
+    return T
+
+
+def _mesh_files(name: str) -> list[tuple[int, str, np.ndarray, str]] | None:
+    """(link, file in rtb-data's meshes, placement in the link's frame, label) of an arm."""
+    name = name.replace(" ", "").replace("_", "").lower()  # the toolbox's "Puma 560" too
+    if name == "puma560":
+        labels = ["pedestal", *(f"link {i}" for i in range(1, 6)), "link 6 (gripper)"]
+        return [(i, f"UNIMATE/puma560/link{i}.stl", np.eye(4), labels[i]) for i in range(7)]
+    if name == "panda":
+        out = [(0, "FRANKA-EMIKA/Panda/link0.stl", np.eye(4), "base")]
+        out += [
+            (i, f"FRANKA-EMIKA/Panda/link{i}.stl", np.eye(4), f"link {i}") for i in range(1, 8)
+        ]
+        hand = _rt(0.107, -np.pi / 4)  # the flange, 107 mm along z7, the hand at -45 deg
+        out.append((7, "FRANKA-EMIKA/Panda/hand.stl", hand, "link 7 (hand)"))
+        for w in (0.0, 0.04):  # the fingers closed and fully open (the URDF's range)
+            out.append((7, "FRANKA-EMIKA/Panda/finger.stl", hand @ _rt(0.0584, 0, w), "finger"))
+            out.append(
+                (7, "FRANKA-EMIKA/Panda/finger.stl", hand @ _rt(0.0584, np.pi, -w), "finger")
+            )
+        return out
+    return None
+
+
+def _mesh_root() -> Path:
+    from roboticstoolbox.tools.data import rtb_path_to_datafile  # the rtb-data package
+
+    return Path(rtb_path_to_datafile("meshes"))
+
+
+def _meshes(name: str) -> dict[int, tuple[np.ndarray, str]] | None:
+    from .mujoco.geoms import read_stl
+
+    files = _mesh_files(name)
+    if files is None:
+        return None
+    root = _mesh_root()
+    out: dict[int, list] = {}
+    for link, rel, T, label in files:
+        tri = read_stl(root / rel)
+        tri = tri @ T[:3, :3].T + T[:3, 3]
+        out.setdefault(link, [[], label if "finger" not in label else None])
+        out[link][0].append(tri)
+        if out[link][1] is None or label.startswith("link 7 ("):
+            out[link][1] = label
+    return {k: (np.concatenate(v[0]), v[1] or f"link {k}") for k, v in out.items()}
+
+
+def _skeleton_caps(robot: Any) -> list[tuple[int, int, np.ndarray, np.ndarray, float, str]]:
+    """Capsules around the skeleton: the segment between consecutive origins, in the frame
+    that keeps it rigid (link j's in standard DH, link j - 1's in modified DH)."""
+    n = int(robot.n)
+    F1 = _fkine_frames(robot, _test_q(robot))
+    F2 = _fkine_frames(robot, _test_q(robot)[::-1] * 0.7)
+    caps = []
+    for j in range(2, n + 1):  # from the shoulder: o_0-o_1 is the column on the floor
+        for k in (j, j - 1):  # the frame the segment o_{j-1}-o_j is fixed in
+            a1 = np.linalg.solve(F1[k], np.append(F1[j - 1][:3, 3], 1.0))[:3]
+            b1 = np.linalg.solve(F1[k], np.append(F1[j][:3, 3], 1.0))[:3]
+            a2 = np.linalg.solve(F2[k], np.append(F2[j - 1][:3, 3], 1.0))[:3]
+            b2 = np.linalg.solve(F2[k], np.append(F2[j][:3, 3], 1.0))[:3]
+            if np.allclose(a1, a2, atol=1e-9) and np.allclose(b1, b2, atol=1e-9):
+                caps.append((j, k, a1, b1, SKELETON_RADIUS, f"link {j}"))
+                break
+    tool = np.asarray(robot.tool.A, dtype=float)
+    if not np.allclose(tool[:3, 3], 0.0):
+        caps.append((n, n, np.zeros(3), tool[:3, 3], SKELETON_RADIUS, f"link {n} (tool)"))
+    return caps
+
+
+def _overlaps(geom_caps, frames) -> np.ndarray:
+    from ..safety.capsule_kernels import segment_distance
+
+    frame = np.array([c[1] for c in geom_caps])
+    T = frames[frame]
+    p0 = np.array([c[2] for c in geom_caps])
+    p1 = np.array([c[3] for c in geom_caps])
+    w0 = np.einsum("cij,cj->ci", T[:, :3, :3], p0) + T[:, :3, 3]
+    w1 = np.einsum("cij,cj->ci", T[:, :3, :3], p1) + T[:, :3, 3]
+    n = len(geom_caps)
+    out = np.zeros((n, n), dtype=bool)
+    for i in range(n):
+        for j in range(i + 1, n):
+            d = segment_distance(w0[i], w1[i], w0[j], w1[j])
+            out[i, j] = out[j, i] = d < geom_caps[i][4] + geom_caps[j][4] + _NEAR
+    return out
+
+
+@functools.lru_cache(maxsize=16)
+def _cached(name: str, robot: Any) -> ArmGeometry:
+    from .arms import nominal_pose
+
+    meshes = _meshes(name)
+    if meshes is not None:
+        caps = [
+            (link, link, a, b, r, label)
+            for link, (tri, label) in sorted(meshes.items())
+            for a, b, r in mesh_capsules(tri)
+        ]
+        source = "meshes"
+        mesh_tri = {k: v[0] for k, v in meshes.items()}
+    else:
+        caps, source, mesh_tri = _skeleton_caps(robot), "skeleton", {}
+    link = np.array([c[0] for c in caps])
+    bad = np.zeros((len(caps), len(caps)), dtype=bool)
+    for q in (nominal_pose(robot), np.zeros(int(robot.n))):
+        bad |= _overlaps(caps, _fkine_frames(robot, q))
+    pairs = [
+        (i, j)
+        for i in range(len(caps))
+        for j in range(i + 1, len(caps))
+        if abs(int(link[i]) - int(link[j])) >= 2 and not bad[i, j]
+    ]
+    return ArmGeometry(
+        name=name,
+        source=source,
+        frame=np.array([c[1] for c in caps], dtype=np.int64),
+        p0=np.ascontiguousarray([c[2] for c in caps], dtype=float),
+        p1=np.ascontiguousarray([c[3] for c in caps], dtype=float),
+        radius=np.array([c[4] for c in caps], dtype=float),
+        link=link.astype(np.int64),
+        labels=tuple(c[5] for c in caps),
+        pairs=np.array(pairs, dtype=np.int64).reshape(-1, 2),
+        meshes=mesh_tri,
+    )
+
+
+def arm_geometry(robot: Any) -> ArmGeometry:
+    """The collision geometry of a toolbox arm (cached per arm; see the module docstring).
+
+    Parameters
+    ----------
+    robot : toolbox robot or str
+        A model or a name of :func:`vqtam.robot.plants.arms.resolve_arm`; its name selects the
+        meshes (``Puma560``, ``Panda``); any other revolute arm gets skeleton capsules.
+
+    Raises
+    ------
+    ValueError
+        A prismatic joint (the sweep bound needs revolute joints; use
+        ``Supervisor(geometry="skeleton")``).
+    """
+    from .arms import arm_name, resolve_arm
+
+    robot = resolve_arm(robot)
+    if not all(getattr(lk, "isrevolute", True) for lk in getattr(robot, "links", ())):
+        raise ValueError(
+            f"robot {arm_name(robot)!r} has a prismatic joint: the mesh collision model "
+            "covers revolute arms; use Supervisor(geometry='skeleton')"
+        )
+    return _cached(arm_name(robot), robot)

@@ -1,0 +1,88 @@
+"""The MuJoCo plant's per-step collision check and its protective stop.
+
+The obstacles carry ``margin = clearance``, so MuJoCo reports an arm-obstacle pair closer than
+the clearance as a contact; :class:`CollisionWatch` finds it at every physics step and stops
+the arm (:class:`ProtectiveStop`, reason ``"collision"``), braking it where the encoders read.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+__all__ = ["CollisionWatch", "ProtectiveStop"]
+
+
+class ProtectiveStop(RuntimeError):
+    """The plant stopped the arm itself; ``stop_reason`` is a key of ``STOP_REASONS``."""
+
+    def __init__(self, stop_reason: str, message: str) -> None:
+        super().__init__(message)
+        self.stop_reason = stop_reason
+
+
+class CollisionWatch:
+    """Mixin of :class:`~vqtam.robot.plants.mujoco.plant.MujocoPlant`: obstacles, contacts, the
+    stop.
+
+    Uses the plant's ``model``, ``data``, ``_mj``, ``sim_time``, ``min_distance`` and
+    ``_hold_here`` (the servo's brake); sets ``stopped``.
+    """
+
+    def _watch_obstacles(self, model: Any) -> None:
+        """Find the obstacle geoms (contype 0, conaffinity set) and the clearance (m).
+
+        Without obstacles MuJoCo's contact detection is switched off (nothing to watch).
+        """
+        self._obstacle_geoms = {
+            g
+            for g in range(model.ngeom)
+            if model.geom_contype[g] == 0 and model.geom_conaffinity[g]
+        }
+        self.clearance = float(
+            max((model.geom_margin[g] for g in self._obstacle_geoms), default=0)
+        )
+        if not self._obstacle_geoms:
+            model.opt.disableflags |= int(self._mj.mjtDisableBit.mjDSBL_CONTACT)
+
+    def _contact(self) -> tuple[float, int, int] | None:
+        """The closest arm-obstacle contact within the clearance: (distance m, geom, geom)."""
+        d = self.data
+        obs = self._obstacle_geoms
+        best = None
+        for c in d.contact[: d.ncon] if d.ncon else ():
+            g1, g2 = int(c.geom1), int(c.geom2)
+            if (g1 in obs) != (g2 in obs) and c.dist < self.clearance:
+                if best is None or c.dist < best[0]:
+                    best = (float(c.dist), g1, g2)
+        return best
+
+    def _stop_for(self, hit) -> None:
+        """Protective stop for the contact ``hit``: brake, then raise :class:`ProtectiveStop`."""
+        mj = self._mj
+        dist, g1, g2 = hit
+        self.min_distance = min(self.min_distance, dist)
+        arm, obs = (g2, g1) if g1 in self._obstacle_geoms else (g1, g2)
+        self.stopped = "collision"
+        name = mj.mj_id2name(self.model, mj.mjtObj.mjOBJ_GEOM, arm) or f"geom {arm}"
+        oname = mj.mj_id2name(self.model, mj.mjtObj.mjOBJ_GEOM, obs) or f"geom {obs}"
+        t_hit = self.sim_time
+        self._hold_here()  # braking: the distance is still watched at every step
+        touched = self._touching() or self.min_distance < 0.0
+        raise ProtectiveStop(
+            "collision",
+            f"{name} came within {dist:.3f} m of {oname} (clearance {self.clearance:.3f} m) at "
+            f"t = {t_hit:.3f} s; protective stop, the arm is held "
+            + ("(it touched while braking)" if touched else "without touching"),
+        )
+
+    def _touching(self) -> bool:
+        """Whether the arm touches an obstacle now (updating ``min_distance``)."""
+        d = self.data
+        self._mj.mj_forward(self.model, d)
+        obs = self._obstacle_geoms
+        for c in d.contact[: d.ncon] if d.ncon else ():
+            if (int(c.geom1) in obs) != (int(c.geom2) in obs):
+                self.min_distance = min(self.min_distance, float(c.dist))
+                if c.dist < 0:
+                    return True
+        return False

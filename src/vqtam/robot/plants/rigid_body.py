@@ -1,0 +1,162 @@
+"""The arm the dynamic plant simulates: a toolbox model with parametric changes, and its
+recursive Newton-Euler called without the public methods' per-call checks.
+
+:func:`perturbed_arm` copies an arm (by name or model) and changes it as the real arm differs
+from the controller's model: a payload at the tool, link masses and inertias off by a
+percentage, friction kept or removed, rotor inertia ("armature") for joints the model leaves
+without any. :class:`_InverseDynamics` is what :class:`vqtam.robot.DynamicArm` calls three
+times per 1 kHz step.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .arms import resolve_arm
+
+__all__ = ["perturbed_arm", "perturbed_puma560"]
+
+
+def _fresh(robot: Any) -> Any:
+    """A modifiable copy of an arm given by name or as a model."""
+    if isinstance(robot, str):
+        return resolve_arm(robot, copy=True)
+    import copy
+
+    model = resolve_arm(robot)
+    fresh = copy.deepcopy(model)
+    tag = getattr(model, "_vqtam_arm", None)
+    if tag:
+        fresh._vqtam_arm = tag
+    return fresh
+
+
+def _add_armature(robot: Any, armature: float) -> Any:
+    """Give every joint without rotor inertia (Jm G^2 = 0) ``armature`` kg m^2 of it."""
+    if armature:
+        for link in robot.links:
+            if link.Jm * link.G**2 == 0.0:
+                link.G = 1.0 if link.G == 0 else link.G
+                link.Jm = armature / link.G**2
+    return robot
+
+
+def perturbed_arm(
+    robot: Any = "Puma560",
+    payload_kg: float = 0.0,
+    mass_error_pct: float = 0.0,
+    inertia_error_pct: float = 0.0,
+    friction: bool = False,
+    payload_position=(0.0, 0.0, 0.0),
+    armature: float = 0.0,
+) -> Any:
+    """A toolbox arm with parametric changes (a fresh copy; the model given is not changed).
+
+    Parameters
+    ----------
+    robot : str or roboticstoolbox DHRobot, default="Puma560"
+        A name of :func:`vqtam.robot.plants.arms.resolve_arm` or a model with dynamic parameters.
+    payload_kg : float
+        Point mass added at ``payload_position`` in the end-effector frame (toolbox
+        ``payload``), kg.
+    mass_error_pct, inertia_error_pct : float
+        Every link's mass / inertia tensor scaled by (1 + pct / 100).
+    friction : bool
+        Keep the model's viscous and Coulomb joint friction (False removes both).
+    payload_position : array_like, shape (3,)
+        Metres, end-effector frame.
+    armature : float, default=0
+        Rotor inertia, kg m^2, given to every joint the model leaves without one.
+
+    Returns
+    -------
+    roboticstoolbox DHRobot
+    """
+    robot = _add_armature(_fresh(robot), armature)
+    tag = getattr(robot, "_vqtam_arm", None)
+    fm = 1.0 + mass_error_pct / 100.0
+    fi = 1.0 + inertia_error_pct / 100.0
+    for link in robot.links:
+        link.m = link.m * fm
+        link.I = np.asarray(link.I) * fi
+    if payload_kg:
+        robot.payload(payload_kg, np.asarray(payload_position, dtype=float))
+    if not friction:
+        # after the payload: nofriction() copies the links but leaves the copy's ee_links
+        # pointing at the original ones, where payload() would then add the mass unseen
+        robot = robot.nofriction(coulomb=True, viscous=True)
+    robot.delete_rne()  # the C copy of the parameters is rebuilt on the next rne call
+    if tag:
+        robot._vqtam_arm = tag
+    robot.name = f"perturbed {tag or robot.name}"
+    return robot
+
+
+def perturbed_puma560(
+    payload_kg: float = 0.0,
+    mass_error_pct: float = 0.0,
+    inertia_error_pct: float = 0.0,
+    friction: bool = False,
+    payload_position=(0.0, 0.0, 0.0),
+) -> Any:
+    """A toolbox PUMA 560 with parametric changes (:func:`perturbed_arm` of ``"Puma560"``)."""
+    return perturbed_arm(
+        "Puma560", payload_kg, mass_error_pct, inertia_error_pct, friction, payload_position
+    )
+
+
+class _InverseDynamics:
+    """The toolbox's recursive Newton-Euler (its C ``frne``) for one robot, without the
+    argument checks the public ``rne`` repeats on every call (about 5x faster per call).
+
+    The result is checked against the public ``robot.rne`` / ``robot.inertia`` at a random
+    state when built; if that check fails, or the toolbox's internals differ, the public
+    methods are used.
+    """
+
+    def __init__(self, robot: Any) -> None:
+        self.robot = robot
+        n = self.n = int(robot.n)
+        self._rows = np.empty((n, n))
+        self._z66 = np.zeros((n, n))
+        self._eye6 = np.eye(n)
+        self._zero3 = np.zeros(3)
+        self._fext = np.zeros(6)  # a wrench at the tool
+        self._fast = False
+        robot.rne(np.zeros(n), np.zeros(n), np.zeros(n))  # builds the C copy of the links
+        try:
+            from roboticstoolbox.robot.frne import frne
+
+            self._frne = frne
+            self._ptr = robot._frne
+            self._grav = np.ascontiguousarray(robot.gravity, dtype=float)
+            self._base = np.ascontiguousarray(robot.base.R, dtype=float)
+            rng = np.random.default_rng(0)
+            q, qd, qdd = rng.uniform(-1, 1, (3, n))
+            self._fast = True
+            ok = np.allclose(self.tau(q, qd, qdd), robot.rne(q, qd, qdd), rtol=0, atol=1e-9)
+            ok &= np.allclose(self.inertia(q), robot.inertia(q), rtol=0, atol=1e-9)
+            self._fast = bool(ok)
+        except (ImportError, AttributeError, TypeError, ValueError):
+            self._fast = False
+
+    def tau(self, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> np.ndarray:
+        """Joint torques for (q, qd, qdd) with gravity (rne), shape (n,)."""
+        if not self._fast:
+            return self.robot.rne(q, qd, qdd)
+        tau, _ = self._frne(
+            self._ptr, q[None, :], qd[None, :], qdd[None, :], self._grav, self._base, self._fext
+        )
+        return np.asarray(tau)
+
+    def inertia(self, q: np.ndarray) -> np.ndarray:
+        """M(q), shape (n, n): rne at unit accelerations, no velocity, no gravity."""
+        if not self._fast:
+            return self.robot.inertia(q)
+        self._rows[:] = q
+        tau, _ = self._frne(
+            self._ptr, self._rows, self._z66, self._eye6, self._zero3, self._base, self._fext
+        )
+        return np.asarray(tau).reshape(self.n, self.n)

@@ -1,0 +1,116 @@
+"""The supervisor's rules on the measured motion: speed, tracking, frozen and echoed readings.
+
+These rules judge a reading that is already a valid measurement (:func:`~vqtam.robot.safety.rules.
+parse_reading`, inside the joint limits, fresh) by how the arm moved since the last accepted
+one. They keep state across readings, so they are methods of the supervisor (a mixin of
+:class:`~vqtam.robot.Supervisor`); the thresholds are described in its module docstring.
+
+``speed``
+    measured joint speeds (``qd`` and the peak of every control tick since the command,
+    ``qd_peak``, or the change over the time between timestamps: the kinematic plant's
+    implied motion) above ``max_joint_speed_``;
+``tracking``
+    |measured - setpoint| above ``max_tracking_error``, and the largest following error of
+    every control tick (``error_peak``) when the plant reports it;
+``frozen_measurement``
+    a joint that did not change in ``frozen_readings`` readings while commanded to move more
+    than ``frozen_motion``;
+``echoed_measurement``
+    the reading equals the setpoint it was told to reach, bit for bit on every joint, in
+    ``echo_readings_`` consecutive readings while commanded to move: a driver returning its
+    command instead of its encoders (a real encoder is never exact to the last bit).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from .rules import Stop, _deg, speed_stop
+
+__all__ = ["MotionRules"]
+
+
+class MotionRules:
+    """Mixin of :class:`~vqtam.robot.Supervisor`: the rules on the measured motion."""
+
+    def _measured_motion(self, q: np.ndarray, m: Any, ts: float) -> Stop | None:
+        """Speed, tracking, echo and frozen-measurement rules on an otherwise valid reading."""
+        stop = self._speed(q, m, ts)
+        if stop is not None:
+            return stop
+        err = np.abs(q - self._last_setpoint)
+        worst = int(np.argmax(err))
+        self.max_tracking_error_seen_ = max(self.max_tracking_error_seen_, float(err[worst]))
+        ticks = getattr(m, "error_peak", None)
+        if ticks is not None:
+            ticks = np.abs(np.asarray(ticks, dtype=float))
+            self.max_following_error_seen_ = max(self.max_following_error_seen_, ticks.max())
+            err = np.maximum(err, ticks)
+            worst = int(np.argmax(err))
+        if self.max_tracking_error is not None and err[worst] > self.max_tracking_error:
+            return Stop(
+                "tracking",
+                f"measured joint {worst + 1} is {_deg(err[worst])} from its setpoint, above the "
+                f"tracking bound {_deg(self.max_tracking_error)} (the arm cannot follow: "
+                "torque, payload or a blocked joint)",
+            )
+        stop = self._echo(q)
+        if stop is not None:
+            return stop
+        return self._frozen(q)
+
+    def _speed(self, q: np.ndarray, m: Any, ts: float) -> Stop | None:
+        peak = getattr(m, "qd_peak", None)
+        if peak is not None:
+            peak = np.abs(np.asarray(peak, dtype=float))
+            self.peak_speed_seen_ = np.maximum(self.peak_speed_seen_, peak)
+        if self.max_joint_speed_ is None:
+            return None
+        if m.qd is not None or peak is not None:
+            speed = np.zeros(self.n_joints_) if peak is None else peak
+            if m.qd is not None:
+                speed = np.maximum(speed, np.abs(np.asarray(m.qd, dtype=float)))
+            return speed_stop(speed, self.max_joint_speed_, "measured")
+        if self._last_q is not None and ts > self._last_timestamp:
+            speed = np.abs(q - self._last_q) / (ts - self._last_timestamp)
+            return speed_stop(speed, self.max_joint_speed_, "measured")
+        return None
+
+    def _echo(self, q: np.ndarray) -> Stop | None:
+        if self.echo_readings_ is None:
+            return None
+        sp = self._last_setpoint
+        before = self._last_q
+        moving = before is None or bool(np.any(np.abs(sp - before) > self.frozen_tol))
+        if moving and np.array_equal(q, sp):
+            self._echo_count += 1
+        elif moving:
+            self._echo_count = 0
+        if self._echo_count >= self.echo_readings_:
+            return Stop(
+                "echoed_measurement",
+                f"the measurement equals the setpoint sent, exactly on every joint, in "
+                f"{self._echo_count} consecutive readings while the arm was commanded to move "
+                "(a driver returning its command instead of its encoders)",
+            )
+        return None
+
+    def _frozen(self, q: np.ndarray) -> Stop | None:
+        if self.frozen_readings is None or self._last_q is None:
+            return None
+        still = np.abs(q - self._last_q) <= self.frozen_tol
+        count = np.where(still, self._frozen_count + 1, 0)
+        ref = np.where(still, self._frozen_ref, self._last_setpoint)
+        moved = np.abs(self._last_setpoint - ref)
+        bad = np.flatnonzero((count >= self.frozen_readings) & (moved > self.frozen_motion))
+        if bad.size:
+            j = bad[0]
+            return Stop(
+                "frozen_measurement",
+                f"measured joint {j + 1} has not changed in {count[j]} readings while it was "
+                f"commanded to move {_deg(moved[j])} (a frozen encoder or a stalled arm)",
+            )
+        self._frozen_count, self._frozen_ref = count, ref
+        return None

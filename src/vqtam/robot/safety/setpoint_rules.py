@@ -1,0 +1,146 @@
+"""The supervisor's rules on a setpoint, before it is sent (and the geometry both sides share).
+
+A mixin of :class:`~vqtam.robot.Supervisor`: ``invalid_setpoint``, ``novelty``, ``joint_limit``,
+``velocity``, ``speed`` (per control period) and the swept ``collision`` rule, in that order;
+the joint-limit and collision checks are used on measurements too. Thresholds: the
+supervisor's module docstring.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .rules import Stop, _deg, speed_stop
+
+__all__ = ["SPEED_POLICIES", "SetpointRules"]
+
+#: What the supervisor does with a setpoint whose motion would be faster than the speed limits
+#: (``speed_policy``): name -> what happens.
+SPEED_POLICIES = {
+    "stop": "refuse it (stop 'speed') before it is sent",
+    "scale": "let the plant stretch the motion in time to the speed and torque limits",
+}
+
+
+def _other(obstacle) -> str:
+    text = str(obstacle)
+    return text if text.endswith("(self-collision)") else f"obstacle {text}"
+
+
+class SetpointRules:
+    """Mixin of :class:`~vqtam.robot.Supervisor`: the rules before a setpoint is sent."""
+
+    def _limits(self, q: np.ndarray, what: str) -> Stop | None:
+        if self.qlim_ is None:
+            return None
+        lo, hi = self.qlim_
+        bad = np.flatnonzero((q < lo) | (q > hi))
+        if not bad.size:
+            return None
+        j = bad[0]
+        side, lim = (
+            ("lower", lo[j] - self.limit_margin)
+            if q[j] < lo[j]
+            else ("upper", hi[j] + self.limit_margin)
+        )
+        return Stop(
+            "joint_limit",
+            f"{what} joint {j + 1} = {_deg(q[j])} is within {_deg(self.limit_margin)} of (or "
+            f"beyond) its {side} limit {_deg(lim)}",
+        )
+
+    def _setup_speed(self, plant) -> None:
+        """The planned-motion speed rule of a run: with ``"scale"`` the plant stretches its
+        motions (``plant.limit_speed``), with ``"stop"`` its plan is judged before sending."""
+        cap = self.max_joint_speed_
+        limit = getattr(plant, "limit_speed", None)
+        self.speed_policy_ = self.speed_policy if cap is not None else None
+        if callable(limit):
+            limit(cap if self.speed_policy == "scale" else None)
+        elif self.speed_policy == "scale":
+            self.speed_policy_ = "stop"  # a plant that cannot stretch its motions
+        plan = getattr(plant, "planned_peak_speed", None)
+        self._plan = plan if callable(plan) and cap is not None else None
+
+    def collision(
+        self, q: np.ndarray, what: str = "configuration", q_from: np.ndarray | None = None
+    ) -> Stop | None:
+        """The collision rule on ``q`` (n_joints,), radians, swept from ``q_from`` if given.
+
+        The point check of ``q`` alone when ``q_from`` is None or ``swept=False``.
+        """
+        if self.skeleton_ is None:
+            return None
+        hit = self.skeleton_.sweep(q_from, q, self._spacing)
+        if hit is None:
+            return None
+        p = hit.point
+        where = "" if hit.s == 1.0 else f", {hit.s:.0%} of the way from the previous one"
+        return Stop(
+            "collision",
+            f"{what}: {hit.label} at ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}) m is "
+            f"{hit.distance:.3f} m from {_other(hit.obstacle)} (clearance "
+            f"{self.link_radius:.3f} m){where}",
+        )
+
+    def _start_hint(self) -> str:
+        """At the start of a run (first 5 checks): is the map too small, what to change."""
+        from ...sizing import sizing_hint
+
+        if getattr(self, "_n_checked", 0) > 5:
+            return ""
+        hint = sizing_hint(getattr(self, "_model", None))
+        return f" at step {self._n_checked}: {hint}" if hint else ""
+
+    def check_setpoint(self, setpoint: np.ndarray, novelty: float | None = None) -> Stop | None:
+        """Rules before commanding ``setpoint`` (n_joints,); None if it may be sent.
+
+        ``novelty`` is the distance of the current (measured) delay vector to its winner,
+        computed by the loop when :attr:`needs_novelty`.
+        """
+        sp = np.asarray(setpoint, dtype=float)
+        self._n_checked = getattr(self, "_n_checked", 0) + 1
+        if sp.shape != (self.n_joints_,) or not np.all(np.isfinite(sp)):
+            return Stop(
+                "invalid_setpoint",
+                f"the model produced {np.array2string(sp, precision=4)} instead of "
+                f"{self.n_joints_} finite joint angles",
+            )
+        if (
+            self.novelty_threshold_ is not None
+            and novelty is not None
+            and (not np.isfinite(novelty) or novelty > self.novelty_threshold_)
+        ):
+            return Stop(
+                "novelty",
+                f"the measured history is {novelty:.4f} rad from its winner, above the novelty "
+                f"threshold {self.novelty_threshold_:.4f} rad" + self._start_hint(),
+            )
+        stop = self._limits(sp, "setpoint")
+        if stop is not None:
+            return stop
+        if self.max_joint_step_ is not None:
+            step = np.abs(sp - self._last_setpoint)
+            over = np.flatnonzero(step > self.max_joint_step_)
+            if over.size:
+                j = over[0]
+                return Stop(
+                    "velocity",
+                    f"setpoint joint {j + 1} moves {_deg(step[j])} in one step, above the bound "
+                    f"{_deg(self.max_joint_step_[j])}",
+                )
+        if self.max_joint_speed_ is not None and self.period_ is not None:
+            stop = speed_stop(
+                np.abs(sp - self._last_setpoint) / self.period_, self.max_joint_speed_, "setpoint"
+            )
+            if stop is not None:
+                return stop
+        elif getattr(self, "_plan", None) is not None:  # the motion the plant will make
+            stop = speed_stop(self._plan(self._last_setpoint, sp), self.max_joint_speed_, "plan")
+            if stop is not None:
+                return stop
+        stop = self.collision(sp, "setpoint", self._last_setpoint)
+        if stop is not None:
+            return stop
+        self._last_setpoint = sp
+        return None

@@ -1,0 +1,466 @@
+"""The safety supervisor of the reproduction loop.
+
+The paper's loop is safe by construction in one way: "a trajectory only continues to be
+reproduced if the feedback pathway exists" (section 3.1). :class:`Supervisor` makes that
+explicit and adds the checks a real cell needs. Every step of :func:`vqtam.robot.reproduce` asks
+it twice, so that a fault stops the loop within the step in which it appears:
+
+before a setpoint is commanded (:meth:`Supervisor.check_setpoint`)
+    ``invalid_setpoint`` (NaN or wrong length from the model), ``novelty`` (the measured
+    history is far from anything learned), ``joint_limit``, ``velocity`` (the step from the
+    previous setpoint is too large), ``speed`` (the step, per second of the plant's control
+    period, is above the arm's joint speed limits), ``collision`` (the arm anywhere along
+    the motion from the previous setpoint, :mod:`vqtam.robot.safety.collision`);
+after the measurement is read (:meth:`Supervisor.check_measurement`)
+    ``feedback_timeout`` (no measurement within ``timeout``; the loop enforces the timeout
+    itself, :mod:`vqtam.robot.loop.watchdog`), ``invalid_measurement`` (not a measurement, NaN,
+    wrong length or type), ``stale_measurement`` (timestamp not newer than the last one),
+    ``joint_limit``, ``speed`` (measured joint speeds above the limits), ``frozen_measurement``
+    (commanded to move, measured no motion), ``tracking`` (the arm too far from the setpoint
+    it was given), ``echoed_measurement`` (the reading is the setpoint sent, exactly, again
+    and again: a driver returning its command), ``collision`` (the arm along its measured
+    motion);
+around every command (the loop, :mod:`vqtam.robot.loop.watchdog`)
+    ``command_timeout`` (a driver's ``command``/``track`` did not return within
+    ``command_timeout``).
+
+The rules on the measured motion live in :mod:`vqtam.robot.safety.motion_rules`, the resolution of
+``"auto"`` thresholds in :mod:`vqtam.robot.safety.thresholds`.
+
+A rejected setpoint is never sent; the loop then holds the last safe setpoint (the one whose
+measurement was accepted last) and records the :class:`Stop`.
+
+Thresholds
+----------
+joint limits
+    the plant's ``qlim`` shrunk by ``limit_margin`` on both sides.
+collision
+    ``geometry="mesh"`` (default): the arm's collision model
+    (:mod:`vqtam.robot.plants.arm_geometry`: capsules containing the link meshes, pedestal and tool
+    included; the MuJoCo scene collides the same capsules) closer than ``link_radius`` (the
+    clearance) to an obstacle, or two non-adjacent links touching (``self_collision``), at
+    the configuration and (``swept=True``) at configurations along the joint-space segment
+    from the previous one, so close that no point of the arm moves more than
+    ``sweep_spacing`` / 2 (default ``link_radius`` / 2) from a checked one
+    (:mod:`vqtam.robot.safety.arm_collision`, with the proof). ``geometry="skeleton"``: the old
+    model, the polyline through the frame origins with radius ``link_radius``
+    (:mod:`vqtam.robot.safety.collision`; also used for an arm with a prismatic joint).
+speed
+    ``max_joint_speed``, rad/s per joint; ``"auto"``: the plant's ``qd_max`` or its toolbox
+    model's ``qdlim`` when it has them (the PUMA 560 model has none: give
+    :data:`PUMA560_JOINT_SPEED` or your arm's figures). Setpoints are checked per tick when
+    the loop runs at a fixed period (``reproduce_dense``); measurements by their ``qd`` or
+    their change over the time between timestamps.
+frozen measurement
+    a joint whose measurement has not changed (by more than ``frozen_tol``) in
+    ``frozen_readings`` consecutive readings while the setpoints sent since its last change
+    moved it by more than ``frozen_motion``: a frozen encoder, or an arm that cannot move.
+echo
+    ``echo_readings`` consecutive readings equal to the setpoint sent, bit for bit on every
+    joint, while commanded to move; ``"auto"``: 3 for a driver, off for vqtam's simulators
+    (the ideal kinematic arm reads its setpoints exactly by design).
+command timeout
+    ``command_timeout``, wall seconds a ``command``/``track`` of a driver may take (the
+    slowest legitimate motion of one step); vqtam's simulators are called directly.
+tracking
+    ``max_tracking_error``: |measured - setpoint| on any joint after the plant was told to
+    go there (None: off; the log records the largest error anyway, ``meta`` key
+    ``max_tracking_error_seen``).
+velocity
+    ``max_joint_step``, radians per step, on every joint; ``"auto"``: ``velocity_factor``
+    times the largest joint step between consecutive states the model was trained on (when
+    it exposes ``training_sequences_``), plus ``velocity_margin``.
+novelty
+    the distance of the delay vector x_in to its winner (``model.novelty``, eq. 6 metric)
+    above ``novelty_threshold``; ``"auto"``: ``novelty_factor`` times the training
+    quantisation error (``model.estimator_.quantization_error_``, the mean distance of the
+    training inputs to their winners) plus ``novelty_margin``, which covers the tracking and
+    measurement noise a quantisation error of nearly zero would not.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from ..._validation import check_choice, check_int, check_real
+from ..plants.obstacles import Obstacle, parse_obstacle
+from .arm_collision import collision_model
+from .motion_rules import MotionRules
+from .rules import STOP_REASONS, Stop, parse_reading, resolve_speed
+from .setpoint_rules import SPEED_POLICIES, SetpointRules
+from .thresholds import check_positive, check_qlim, resolve_echo, resolve_novelty, resolve_step
+
+__all__ = ["PUMA560_JOINT_SPEED", "STOP_REASONS", "Stop", "Supervisor"]
+
+#: Joint speed limits of the PUMA 560, rad/s (joints 1-6): the one place they are written
+#: (every use reads this constant). docs/robot.md, "Joint speed limits", gives the source.
+#: Longest ``timeout`` / ``command_timeout`` accepted, seconds (one day; a longer wait
+#: overflows the thread waits, and is no deadline).
+MAX_TIMEOUT = 86_400.0
+#: Deadlines of the loop without a supervisor (the API default), seconds.
+FEEDBACK_ONLY_TIMEOUT = 1.0
+FEEDBACK_ONLY_COMMAND_TIMEOUT = 10.0
+PUMA560_JOINT_SPEED = np.deg2rad([100.0, 95.0, 100.0, 150.0, 130.0, 110.0])
+
+#: Collision models of the supervisor: name -> what the arm is.
+GEOMETRIES = {
+    "mesh": "capsules containing the link meshes (vqtam.robot.plants.arm_geometry)",
+    "skeleton": "the polyline through the frame origins, with radius link_radius",
+}
+
+
+class Supervisor(SetpointRules, MotionRules):
+    """Safety rules of the reproduction loop (see the module docstring).
+
+    Parameters
+    ----------
+    timeout : float or None, default=1.0
+        Seconds (wall clock) a ``read`` may take, in (0, 86400]; None: only a missing
+        measurement counts.
+    check_timestamps : bool, default=True
+        Stop on a measurement whose timestamp is not newer than the previous one.
+    limit_margin : float or None, default=2 deg (in radians)
+        Setpoints and measurements must stay this far inside the joint limits; None: off.
+    obstacles : sequence of Obstacle or spec strings, default=()
+        E.g. ``["floor:z=0.1", "sphere:0.5,0,0.3,0.1"]``.
+    link_radius : float, default=0.05
+        Clearance between the arm's geometry and an obstacle, metres (the skeleton's radius
+        with ``geometry="skeleton"``).
+    samples_per_link : int, default=4
+        Points tested per link.
+    max_joint_step : float, array of shape (n_joints,), "auto" or None, default="auto"
+        Bound on |setpoint(t) - setpoint(t - 1)| per joint, radians.
+    velocity_factor : float, default=1.5
+    velocity_margin : float, default=2 deg (in radians)
+    novelty_threshold : float, "auto" or None, default="auto"
+        Bound on the distance to the winner, units of the states (radians).
+    novelty_factor : float, default=3.0
+    novelty_margin : float, default=5 deg (in radians)
+    swept : bool, default=True
+        Check collisions along the motion between consecutive setpoints (and measurements),
+        not only at them.
+    sweep_spacing : float, optional
+        Largest motion of any arm point between two checked configurations, metres; default
+        ``link_radius`` (touching is then always caught).
+    max_joint_speed : float, array of shape (n_joints,), "auto" or None, default="auto"
+        Joint speed limits, rad/s.
+    frozen_readings : int or None, default=1
+        Unchanged readings of a joint commanded to move that stop the run; None: rule off.
+    frozen_motion : float, default=0.5 deg (in radians)
+        Commanded motion since a joint's last measured change that counts as "moving".
+    frozen_tol : float, default=1e-9
+        A change of a joint's reading by at most this (radians) is no change.
+    max_tracking_error : float or None, default=None
+        Bound on |measured - setpoint| per joint, radians.
+    echo_readings : int, "auto" or None, default="auto"
+        Consecutive readings equal to the setpoint sent (exactly) that stop the run.
+    command_timeout : float or None, default=10.0
+        Wall seconds a driver's ``command``/``track`` may take; None: no deadline.
+    geometry : {"mesh", "skeleton"}, default="mesh"
+        The arm's collision model (see the module docstring).
+    self_collision : bool, default=True
+        Stop when two non-adjacent links' capsules touch (``geometry="mesh"``; needs the
+        plant's ``robot``).
+    speed_policy : {"stop", "scale"}, default="stop"
+        A setpoint whose planned motion (``plant.planned_peak_speed``) would exceed
+        ``max_joint_speed``: refused before it is sent (``"stop"``, the default: nothing the
+        user asked for is changed), or the plant stretches its motions in time to the speed
+        and torque limits (``"scale"``, ``plant.limit_speed``; a plant that cannot falls
+        back to ``"stop"``). The measured peak of every control tick is judged either way.
+
+    Attributes
+    ----------
+    qlim_ : ndarray, shape (2, n_joints)
+        Limits in force (plant limits minus margin), after :meth:`reset`.
+    max_joint_step_ : ndarray or None
+    novelty_threshold_ : float or None
+        The thresholds in force for the current run (None: rule off).
+    """
+
+    def __init__(
+        self,
+        *,
+        timeout: float | None = 1.0,
+        check_timestamps: bool = True,
+        limit_margin: float | None = float(np.deg2rad(2.0)),
+        obstacles: Sequence[Obstacle | str] = (),
+        link_radius: float = 0.05,
+        samples_per_link: int = 4,
+        max_joint_step: Any = "auto",
+        velocity_factor: float = 1.5,
+        velocity_margin: float = float(np.deg2rad(2.0)),
+        novelty_threshold: Any = "auto",
+        novelty_factor: float = 3.0,
+        novelty_margin: float = float(np.deg2rad(5.0)),
+        swept: bool = True,
+        sweep_spacing: float | None = None,
+        max_joint_speed: Any = "auto",
+        frozen_readings: int | None = 1,
+        frozen_motion: float = float(np.deg2rad(0.5)),
+        frozen_tol: float = 1e-9,
+        max_tracking_error: float | None = None,
+        echo_readings: Any = "auto",
+        command_timeout: float | None = 10.0,
+        geometry: str = "mesh",
+        self_collision: bool = True,
+        speed_policy: str = "stop",
+    ) -> None:
+        self.timeout = (
+            None
+            if timeout is None
+            else check_real(timeout, "timeout", low=0.0, low_open=True, high=MAX_TIMEOUT)
+        )
+        self.check_timestamps = bool(check_timestamps)
+        self.limit_margin = (
+            None if limit_margin is None else check_real(limit_margin, "limit_margin", low=0.0)
+        )
+        if isinstance(obstacles, (str, Obstacle)):
+            obstacles = [obstacles]
+        self.obstacles = tuple(parse_obstacle(o) for o in obstacles)
+        self.link_radius = check_real(link_radius, "link_radius", low=0.0)
+        self.samples_per_link = int(samples_per_link)
+        self.max_joint_step = max_joint_step
+        self.velocity_factor = check_real(velocity_factor, "velocity_factor", low=0.0)
+        self.velocity_margin = check_real(velocity_margin, "velocity_margin", low=0.0)
+        self.novelty_threshold = novelty_threshold
+        self.novelty_factor = check_real(novelty_factor, "novelty_factor", low=0.0)
+        self.novelty_margin = check_real(novelty_margin, "novelty_margin", low=0.0)
+        if not (max_joint_step is None or isinstance(max_joint_step, str)):
+            self._check_positive(max_joint_step, "max_joint_step")
+        if isinstance(max_joint_step, str) and max_joint_step != "auto":
+            raise ValueError(
+                f"max_joint_step must be a number, 'auto' or None, got {max_joint_step!r}"
+            )
+        if isinstance(novelty_threshold, str) and novelty_threshold != "auto":
+            raise ValueError(
+                f"novelty_threshold must be a number, 'auto' or None, got {novelty_threshold!r}"
+            )
+        if not (novelty_threshold is None or isinstance(novelty_threshold, str)):
+            check_real(novelty_threshold, "novelty_threshold", low=0.0, low_open=True)
+        self.swept = bool(swept)
+        self.sweep_spacing = (
+            None
+            if sweep_spacing is None
+            else check_real(sweep_spacing, "sweep_spacing", low=0.0, low_open=True)
+        )
+        self.max_joint_speed = max_joint_speed
+        if isinstance(max_joint_speed, str) and max_joint_speed != "auto":
+            raise ValueError(
+                f"max_joint_speed must be a number, one per joint, 'auto' or None, got "
+                f"{max_joint_speed!r}"
+            )
+        if not (max_joint_speed is None or isinstance(max_joint_speed, str)):
+            self._check_positive(max_joint_speed, "max_joint_speed")
+        if frozen_readings is not None:
+            frozen_readings = check_int(frozen_readings, "frozen_readings", minimum=1)
+        self.frozen_readings = frozen_readings
+        self.frozen_motion = check_real(frozen_motion, "frozen_motion", low=0.0)
+        self.frozen_tol = check_real(frozen_tol, "frozen_tol", low=0.0)
+        self.max_tracking_error = (
+            None
+            if max_tracking_error is None
+            else check_real(max_tracking_error, "max_tracking_error", low=0.0, low_open=True)
+        )
+        if isinstance(echo_readings, str) and echo_readings != "auto":
+            raise ValueError(
+                f"echo_readings must be a whole number >= 1, 'auto' or None, got {echo_readings!r}"
+            )
+        if not (echo_readings is None or isinstance(echo_readings, str)):
+            echo_readings = check_int(echo_readings, "echo_readings", minimum=1)
+        self.echo_readings = echo_readings
+        self.command_timeout = (
+            None
+            if command_timeout is None
+            else check_real(
+                command_timeout, "command_timeout", low=0.0, low_open=True, high=MAX_TIMEOUT
+            )
+        )
+        self.geometry = check_choice(geometry, "geometry", GEOMETRIES)
+        self.speed_policy = check_choice(speed_policy, "speed_policy", SPEED_POLICIES)
+        self.self_collision = bool(self_collision)
+
+    _check_positive = staticmethod(check_positive)
+
+    @classmethod
+    def feedback_only(cls) -> Supervisor:
+        """The minimum every loop keeps: stop on a missing or non-finite measurement/setpoint,
+        or on a driver's read (command) that has not returned after
+        :data:`FEEDBACK_ONLY_TIMEOUT` (:data:`FEEDBACK_ONLY_COMMAND_TIMEOUT`) seconds: the
+        loop's watchdog; vqtam's own simulators are called directly, at no cost."""
+        return cls(
+            timeout=FEEDBACK_ONLY_TIMEOUT,
+            check_timestamps=False,
+            limit_margin=None,
+            max_joint_step=None,
+            novelty_threshold=None,
+            max_joint_speed=None,
+            frozen_readings=None,
+            echo_readings=None,
+            command_timeout=FEEDBACK_ONLY_COMMAND_TIMEOUT,
+            self_collision=False,
+        )
+
+    def __repr__(self) -> str:
+        obs = ", ".join(str(o) for o in self.obstacles)
+        return (
+            f"Supervisor(timeout={self.timeout!r}, limit_margin={self.limit_margin!r}, "
+            f"obstacles=[{obs}], max_joint_step={self.max_joint_step!r}, "
+            f"novelty_threshold={self.novelty_threshold!r}, swept={self.swept!r}, "
+            f"max_joint_speed={self.max_joint_speed!r}, frozen_readings={self.frozen_readings!r}, "
+            f"max_tracking_error={self.max_tracking_error!r}, "
+            f"echo_readings={self.echo_readings!r}, command_timeout={self.command_timeout!r})"
+        )
+
+    # ------------------------------------------------------------------ per run
+    # the rules: check_setpoint, collision (vqtam.robot.safety.setpoint_rules); the measured motion
+    # (vqtam.robot.safety.motion_rules); check_measurement below
+    @property
+    def needs_novelty(self) -> bool:
+        """Whether the loop must compute the novelty of each history."""
+        return getattr(self, "novelty_threshold_", None) is not None
+
+    def reset(
+        self,
+        plant: Any,
+        model: Any,
+        start_setpoint,
+        start_timestamp: float | None,
+        *,
+        period: float | None = None,
+    ) -> None:
+        """Prepare for one run: resolve thresholds from the plant and the model.
+
+        Parameters
+        ----------
+        plant : Plant
+        model : object with ``predict_next``
+        start_setpoint : array_like, shape (n_joints,)
+            Where the arm starts: the reference of the first velocity check.
+        start_timestamp : float or None
+            Timestamp of the start measurement, if any.
+        period : float, optional
+            Seconds per setpoint when the plant runs at a fixed control period (the time base
+            of the speed rule on setpoints).
+        """
+        self.n_joints_ = int(plant.n_joints)
+        qlim = check_qlim(plant.qlim, self.n_joints_)  # NaN, inf, empty: refused
+        if self.limit_margin is None:
+            self.qlim_ = None
+        else:
+            self.qlim_ = np.vstack([qlim[0] + self.limit_margin, qlim[1] - self.limit_margin])
+        wants_self = self.self_collision and self.geometry == "mesh"
+        self.robot_ = plant.robot if (self.obstacles or wants_self) else None
+        if self.obstacles and self.robot_ is None:
+            raise ValueError("collision checks need a kinematic model: plant.robot is None")
+        self.max_joint_step_ = resolve_step(
+            self.max_joint_step, model, self.n_joints_, self.velocity_factor, self.velocity_margin
+        )
+        self.novelty_threshold_ = resolve_novelty(
+            self.novelty_threshold, model, self.novelty_factor, self.novelty_margin
+        )
+        self.echo_readings_ = resolve_echo(self.echo_readings, plant)
+        self.max_joint_speed_ = resolve_speed(self.max_joint_speed, plant, self.n_joints_)
+        self.period_ = None if period is None else float(period)
+        self.skeleton_ = self._collision_model(wants_self)
+        self._spacing = (
+            None if not self.swept else (self.sweep_spacing or max(self.link_radius, 1e-3))
+        )
+        self._last_setpoint = np.array(start_setpoint, dtype=float)
+        self._last_timestamp = start_timestamp
+        self._last_q = None
+        self._frozen_count = np.zeros(self.n_joints_, dtype=int)
+        self._frozen_ref = None  # per joint: the setpoint sent with its last measured change
+        self._echo_count = 0
+        self.max_tracking_error_seen_ = 0.0
+        self.max_following_error_seen_ = 0.0
+        self.peak_speed_seen_ = np.zeros(self.n_joints_)
+        self._setup_speed(plant)
+        self._model, self._n_checked = model, 0  # for the sizing hint of an early novelty stop
+
+    def _collision_model(self, wants_self: bool) -> Any:
+        """The run's collision model
+        (:func:`~vqtam.robot.safety.arm_collision.collision_model`)."""
+        if self.robot_ is None or not (self.obstacles or wants_self):
+            return None
+        model, self.collision_model_ = collision_model(
+            self.robot_,
+            self.obstacles,
+            self.link_radius,
+            self.geometry,
+            self.self_collision,
+            self.samples_per_link,
+        )
+        return model
+
+    def info(self) -> dict[str, Any]:
+        """The resolved thresholds of the new rules, for the log's metadata."""
+        return {
+            "max_joint_speed": (
+                None if self.max_joint_speed_ is None else self.max_joint_speed_.tolist()
+            ),
+            "swept_collision": bool(self.swept and self.skeleton_ is not None),
+            "collision_model": getattr(self, "collision_model_", None)
+            if self.skeleton_ is not None
+            else None,
+            "frozen_readings": self.frozen_readings,
+            "max_tracking_error": self.max_tracking_error,
+            "echo_readings": self.echo_readings_,
+            "command_timeout": self.command_timeout,
+            "speed_policy": getattr(self, "speed_policy_", None),
+        }
+
+    def check_measurement(self, measurement: Any, elapsed: float = 0.0) -> Stop | None:
+        """Rules on a measurement read in ``elapsed`` wall seconds; None if it is accepted."""
+        if measurement is None:
+            return Stop(
+                "feedback_timeout",
+                "the plant returned no measurement"
+                + (f" within {self.timeout:g} s" if self.timeout is not None else ""),
+            )
+        if self.timeout is not None and elapsed > self.timeout:
+            return Stop(
+                "feedback_timeout",
+                f"the measurement took {elapsed:.3f} s, above the timeout {self.timeout:g} s",
+            )
+        q, problem = parse_reading(measurement, self.n_joints_)
+        if problem is not None:
+            return Stop("invalid_measurement", problem)
+        ts = measurement.timestamp
+        try:
+            ts = float(ts)
+        except (TypeError, ValueError):
+            ts = float("nan")
+        if not np.isfinite(ts):
+            return Stop(
+                "invalid_measurement", f"the measurement has timestamp {measurement.timestamp!r}"
+            )
+        if (
+            self.check_timestamps
+            and self._last_timestamp is not None
+            and ts <= self._last_timestamp
+        ):
+            return Stop(
+                "stale_measurement",
+                f"measurement timestamp {ts:.6f} s is not newer than the previous "
+                f"{self._last_timestamp:.6f} s (feedback interrupted)",
+            )
+        stop = self._limits(q, "measured")
+        if stop is not None:
+            return stop
+        stop = self._measured_motion(q, measurement, ts)
+        if stop is not None:
+            return stop
+        stop = self.collision(q, "measured arm", self._last_q)
+        if stop is not None:
+            return stop
+        self._accept(q, ts)
+        return None
+
+    def _accept(self, q: np.ndarray, ts: float) -> None:
+        if self._last_q is None:
+            self._frozen_ref = self._last_setpoint.copy()
+        self._last_q = q
+        self._last_timestamp = ts
