@@ -20,7 +20,8 @@ from vqtam.robot.plants.mujoco.model import (  # noqa: E402
     puma560_model,
     puma560_spec,
 )
-from vqtam.robot.plants.mujoco.plant import MujocoPuma, ProtectiveStop, plant_from_file  # noqa: E402
+from vqtam.robot.plants.mujoco.plant import ProtectiveStop  # noqa: E402
+from vqtam.robot.plants.mujoco.puma import MujocoPuma, plant_from_file  # noqa: E402
 
 EIGHTS = figure_eights()
 DEG = np.pi / 180

@@ -22,7 +22,7 @@ from vqtam.robot import KinematicPuma, Supervisor, get_eight
 from vqtam.robot.loop.dense import dense_eight, min_segment_time, reproduce_dense
 from vqtam.robot.loop.dense_score import score_dense
 from vqtam.robot.plants.kinematics import ee_positions, puma560
-from vqtam.robot.plants.mujoco.plant import MujocoPuma
+from vqtam.robot.plants.mujoco.puma import MujocoPuma
 from vqtam.robot.safety.supervisor import PUMA560_JOINT_SPEED
 
 DT = 1e-3

@@ -14,6 +14,7 @@ LeaveOneDemonstrationOut  cross-validation over demonstrations (vqtam.model_sele
 crossing_curve   generated self-crossing trajectories (vqtam.curves)
 """
 
+from ._version import __version__
 from .curves import crossing_curve
 from .estimator import VQTAM
 from .io import load
@@ -21,8 +22,6 @@ from .memory import delay_embed
 from .metrics import nrmse, quantization_error, topographic_error
 from .model_selection import LeaveOneDemonstrationOut
 from .trajectory import TrajectoryModel
-
-__version__ = "0.1.0"
 
 __all__ = [
     "VQTAM",

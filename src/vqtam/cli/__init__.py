@@ -43,7 +43,7 @@ class _Parser(argparse.ArgumentParser):
 
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser with every registered verb."""
-    from vqtam import __version__
+    from .._version import __version__
 
     parser = _Parser(
         prog="vqtam",

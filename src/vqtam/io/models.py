@@ -31,7 +31,7 @@ def save_model(model, path) -> Path:
     The file is an uncompressed .npz archive: one entry per array and one JSON document with
     the format name, its version, the model kind and every parameter. Returns the path written.
     """
-    from .. import __version__
+    from .._version import __version__
 
     kind = type(model).__name__
     if kind not in MODEL_KINDS:

@@ -16,6 +16,12 @@ import numpy as np
 __all__ = ["ReproductionLog"]
 
 
+#: The file format's reader and writer (:mod:`vqtam.robot.files.logfile` puts them here when it
+#: is imported, which importing this package always does first): the record knows its files
+#: without importing the module that imports the record.
+FORMAT: dict[str, Any] = {}
+
+
 @dataclass(eq=False)
 class ReproductionLog:
     """Log of a reproduction; save with :meth:`save`, read with :meth:`load`.
@@ -109,13 +115,9 @@ class ReproductionLog:
 
     def save(self, path) -> Any:
         """Write atomically as .csv (header with units, comments with the stop) or .npz."""
-        from . import write_log
-
-        return write_log(self, path)
+        return FORMAT["write"](self, path)
 
     @classmethod
     def load(cls, path) -> ReproductionLog:
         """Read a log written by :meth:`save` (or a journal left by an interrupted run)."""
-        from . import read_log
-
-        return read_log(path)
+        return FORMAT["read"](path)

@@ -27,7 +27,7 @@ from ..._validation import available_memory
 from ...io import MAX_CSV_BYTES, atomic_open, check_input_file, parse_metadata, read_npz
 from ...io.checks import check_whole, damaged
 from ...io.safe import open_regular, shorten
-from .log import ReproductionLog
+from .log import FORMAT, ReproductionLog
 
 __all__ = ["LOG_FORMAT", "LOG_FORMAT_VERSION", "MAX_JOINTS", "read_log", "write_log"]
 
@@ -295,3 +295,7 @@ def read_log(path) -> ReproductionLog:
             f"vqtam reads version {LOG_FORMAT_VERSION}"
         )
     return _build(meta, arrays, path)
+
+
+# the record's save and load (ReproductionLog.save / .load) go through these two
+FORMAT.update(read=read_log, write=write_log)

@@ -396,3 +396,28 @@ def get_eight(name: str) -> Eight:
     """The eight called ``name`` (one of :data:`EIGHT_NAMES`)."""
     check_choice(name, "eight", EIGHT_NAMES)
     return figure_eights()[EIGHT_NAMES.index(name)]
+
+
+def _write_joints_module() -> None:  # pragma: no cover - a generator run by hand
+    """Print :mod:`vqtam.robot.paths.eights_joints` with the joints solved again."""
+    import inspect
+    import sys
+
+    from . import eights_joints
+
+    text = inspect.getsource(eights_joints)
+    head, _, rest = text.partition("EIGHT_JOINTS: dict")
+    tail = rest[rest.index("\n}\n") + 3 :]
+    rows = ["EIGHT_JOINTS: dict[str, tuple[tuple[float, ...], ...]] = {"]
+    for name in EIGHT_NAMES:
+        rows.append(f'    "{name}": (')
+        rows.extend(
+            "        (" + ", ".join(repr(float(v)) for v in r) + "),"
+            for r in solve_eight(name).joints
+        )
+        rows.append("    ),")
+    sys.stdout.write(head + "\n".join(rows) + "\n}\n" + tail)
+
+
+if __name__ == "__main__":
+    _write_joints_module()

@@ -9,7 +9,8 @@ exactly).
 ``tests/test_robot_eights.py`` checks that solving again agrees within 1e-12 rad and that the
 forward kinematics of these joints reach the eights' points within 1e-9 m.
 
-Regenerate with ``python -m vqtam.robot.paths.eights_joints > src/vqtam/robot/eights_joints.py``.
+Regenerate with ``python -m vqtam.robot.paths.eights > src/vqtam/robot/paths/eights_joints.py``
+(the generator lives with the solver, so that this module imports nothing).
 """
 
 __all__ = ["EIGHT_JOINTS"]
@@ -313,27 +314,3 @@ EIGHT_JOINTS: dict[str, tuple[tuple[float, ...], ...]] = {
         ),
     ),
 }
-
-
-def _main() -> None:  # pragma: no cover - a generator run by hand
-    import inspect
-    import sys
-
-    from .eights import EIGHT_NAMES, solve_eight
-
-    text = inspect.getsource(sys.modules[__name__])
-    head, _, rest = text.partition("EIGHT_JOINTS: dict")
-    tail = rest[rest.index("\n}\n") + 3 :]
-    rows = ["EIGHT_JOINTS: dict[str, tuple[tuple[float, ...], ...]] = {"]
-    for name in EIGHT_NAMES:
-        rows.append(f'    "{name}": (')
-        rows.extend(
-            "        (" + ", ".join(repr(float(v)) for v in r) + "),"
-            for r in solve_eight(name).joints
-        )
-        rows.append("    ),")
-    sys.stdout.write(head + "\n".join(rows) + "\n}\n" + tail)
-
-
-if __name__ == "__main__":
-    _main()

@@ -137,7 +137,7 @@ def software_versions() -> dict[str, str]:
             out[dist] = metadata.version(dist)
         except metadata.PackageNotFoundError:
             if dist == "vqtam":
-                from ... import __version__
+                from ..._version import __version__
 
                 out[dist] = f"{__version__} (source tree)"
             else:

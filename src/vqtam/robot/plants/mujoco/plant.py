@@ -287,12 +287,3 @@ class MujocoPlant(Servo, CollisionWatch, PhysicsPlant):
             self.command(setpoint)
         except ProtectiveStop:
             pass
-
-
-def __getattr__(name: str) -> Any:
-    """``MujocoPuma`` and ``plant_from_file``, at home in :mod:`vqtam.robot.plants.mujoco.puma`."""
-    if name in ("MujocoPuma", "plant_from_file"):
-        from . import puma
-
-        return getattr(puma, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
