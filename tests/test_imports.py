@@ -28,15 +28,6 @@ KNOWN: list[frozenset[str]] = [
     ),
     frozenset({"vqtam.robot.plants.mujoco.plant", "vqtam.robot.plants.mujoco.puma"}),
     frozenset({"vqtam.robot.figures.animation", "vqtam.robot.figures.states"}),
-    frozenset(
-        {
-            "vqtam.study.experiments._extra",
-            "vqtam.study.experiments.e8_stretch",
-            "vqtam.study.experiments.e9_recovery",
-            "vqtam.study.report.figures_beyond",
-            "vqtam.study.settings",
-        }
-    ),
 ]
 
 

@@ -4,6 +4,8 @@ import numpy as np
 import pytest
 
 from vqtam.study import e8_stretch as e8
+from vqtam.study.claims.stretch import verdict
+from vqtam.study.report.figures_beyond import e8_figure
 
 
 def _settings(**kw):
@@ -135,11 +137,11 @@ def _numbers(n_cases, n_hit):
     ],
 )
 def test_verdict_boundaries(n_cases, n_hit, expected):
-    assert e8.verdict(_numbers(n_cases, n_hit)) == expected
+    assert verdict(_numbers(n_cases, n_hit)) == expected
 
 
 def test_verdict_without_cases():
-    assert e8.verdict({"n_cases": 0, "n_as_predicted": 0, "share_as_predicted": 0.0}) == (
+    assert verdict({"n_cases": 0, "n_as_predicted": 0, "share_as_predicted": 0.0}) == (
         "not reproduced"
     )
     from vqtam.study.claims import spec
@@ -172,7 +174,7 @@ def test_summary_counts_shorter_and_longer():
     n = e8.summarize_e8(recs)
     assert (n["n_cases"], n["n_as_predicted"], n["n_shorter"], n["n_longer"]) == (3, 1, 1, 1)
     assert n["median_smallest"] == [None]
-    assert e8.verdict(n) == "not reproduced"
+    assert verdict(n) == "not reproduced"
 
 
 # ---------------------------------------------------------------------------- behaviour
@@ -187,7 +189,7 @@ def test_the_smallest_memory_is_the_stretch_plus_one(geometry, seed):
         n = e8.summarize_e8(recs, method)
         assert n["n_cases"] == 2
         assert n["median_smallest"] == [2.0, 3.0], (method, n)
-        assert e8.verdict(n) == "reproduced"
+        assert verdict(n) == "reproduced"
 
 
 def test_run_is_the_same_serially_and_in_tasks():
@@ -204,7 +206,7 @@ def test_figure(tmp_path):
     recs = _records({1: False, 2: False, 3: True}) + _records(
         {1: False, 2: False, 3: True}, method="LookupTable"
     )
-    fig = e8.e8_figure(recs)
+    fig = e8_figure(recs)
     assert len(fig.axes) == 2
     fig.savefig(tmp_path / "e8.png")
     assert (tmp_path / "e8.png").stat().st_size > 1000

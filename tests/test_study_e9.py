@@ -4,6 +4,8 @@ import numpy as np
 import pytest
 
 from vqtam.study import e9_recovery as e9
+from vqtam.study.claims.recovery import verdict
+from vqtam.study.report.figures_beyond import e9_figure
 
 
 def _cycle():
@@ -78,11 +80,11 @@ def _numbers(min_share, judged=(2.0, 10.0)):
     ],
 )
 def test_verdict_boundaries(min_share, expected):
-    assert e9.verdict(_numbers(min_share)) == expected
+    assert verdict(_numbers(min_share)) == expected
 
 
 def test_verdict_without_judged_perturbations():
-    assert e9.verdict(_numbers(float("nan"), judged=())) == "not reproduced"
+    assert verdict(_numbers(float("nan"), judged=())) == "not reproduced"
 
 
 def test_summary_of_synthetic_records():
@@ -146,7 +148,7 @@ def test_run_matches_its_tasks_and_the_figure_draws(tmp_path):
     tasks = e9.tasks(s, tuple(PAPER_MODEL.items()))
     assert len(tasks) == 4
     assert tasks[1]() == [r for r in recs if r["eight"] == recs[len(recs) // 4]["eight"]]
-    fig = e9.e9_figure(recs, s.rule_max_deg)
+    fig = e9_figure(recs, s.rule_max_deg)
     assert len(fig.axes) == 2
     fig.savefig(tmp_path / "e9.png")
     assert (tmp_path / "e9.png").stat().st_size > 1000

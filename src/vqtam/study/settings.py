@@ -15,8 +15,7 @@ from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 from .._validation import check_choice, check_int, check_real
-from .experiments.e8_stretch import E8Settings
-from .experiments.e9_recovery import E9Settings
+from .settings_beyond import E8Settings, E9Settings
 
 __all__ = ["PAPER_MODEL", "RobotCondition", "StudySettings"]
 

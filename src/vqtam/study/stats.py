@@ -1,4 +1,5 @@
-"""Summary statistics over seeds: mean, 95% CI (Student t), paired t-tests, Holm correction."""
+"""Summary statistics over seeds: mean, 95% CI (Student t), paired t-tests, Holm correction;
+E1r's runs counted per cell of its noise grid."""
 
 from __future__ import annotations
 
@@ -9,7 +10,15 @@ from typing import Any
 import numpy as np
 from scipy import stats as _stats
 
-__all__ = ["group_summary", "holm", "holm_signs", "mean_ci", "paired_differences", "paired_p"]
+__all__ = [
+    "group_summary",
+    "holm",
+    "holm_signs",
+    "mean_ci",
+    "noise_ratio_cells",
+    "paired_differences",
+    "paired_p",
+]
 
 
 def mean_ci(values: Sequence[float], level: float = 0.95) -> tuple[float, float, float]:
@@ -169,3 +178,40 @@ def holm_signs(
     rows = [(*mean_ci(d)[:2], paired_p(d)) for d in differences]
     sig = holm([r[2] for r in rows], alpha) if rows else np.zeros(0, dtype=bool)
     return [(m, h, p, int(np.sign(m)) if s else 0) for (m, h, p), s in zip(rows, sig, strict=True)]
+
+
+def noise_ratio_cells(records: list[dict]) -> list[dict[str, Any]]:
+    """Per (teaching, tracking) cell of E1r's grid: runs, runs in sequence, their share, the
+    ratio.
+
+    Parameters
+    ----------
+    records : list of dict
+        E1r's records (:mod:`vqtam.study.experiments.e1_noise_ratio`): ``teaching_std_deg``,
+        ``tracking_std_deg``, ``in_sequence``.
+
+    Returns
+    -------
+    list of dict
+        One per cell, teaching noise then tracking noise ascending: ``teaching_std_deg``,
+        ``tracking_std_deg``, ``ratio`` (teaching / tracking; inf at zero tracking noise),
+        ``runs``, ``in_sequence`` (count), ``share`` (NaN without runs).
+    """
+    out = []
+    teach = sorted({r["teaching_std_deg"] for r in records})
+    track = sorted({r["tracking_std_deg"] for r in records})
+    for a in teach:
+        for b in track:
+            rs = [r for r in records if r["teaching_std_deg"] == a and r["tracking_std_deg"] == b]
+            k = sum(r["in_sequence"] for r in rs)
+            out.append(
+                {
+                    "teaching_std_deg": a,
+                    "tracking_std_deg": b,
+                    "ratio": a / b if b > 0 else float("inf"),
+                    "runs": len(rs),
+                    "in_sequence": int(k),
+                    "share": k / len(rs) if rs else float("nan"),
+                }
+            )
+    return out

@@ -75,7 +75,7 @@ from __future__ import annotations
 import importlib
 
 from . import training  # noqa: F401 - registers C5, C6a, C6b
-from ._core import CLAIMS, THRESHOLDS, VERDICTS, Case, Claim, ClaimSpec, evaluate, register
+from ._core import CLAIMS, THRESHOLDS, VERDICTS, Case, Claim, ClaimSpec, evaluate, register, spec
 from .memory import CHANCE_LEVEL, HALF_SHARE, PROTOCOLS, RELIABLE, failure_mode
 from .noise import NOISE_SPACING_FRACTION, READINGS, SLIGHTLY_HIGHER
 from .parameters import SIZE_OR_DURATION, parameter_counts
@@ -101,14 +101,6 @@ __all__ = [
     "register",
     "spec",
 ]
-
-
-def spec(claim_id: str) -> ClaimSpec:
-    """The registered :class:`ClaimSpec` with this id."""
-    for s in CLAIMS:
-        if s.id == claim_id:
-            return s
-    raise ValueError(f"claim_id must be one of {[s.id for s in CLAIMS]}, got {claim_id!r}")
 
 
 def evaluate_claims(result) -> list[Claim]:

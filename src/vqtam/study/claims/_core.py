@@ -22,6 +22,7 @@ __all__ = [
     "ClaimSpec",
     "evaluate",
     "register",
+    "spec",
 ]
 
 #: The legal verdicts. "not tested": this run has no records for the claim (a grid left
@@ -186,6 +187,14 @@ def register(spec: ClaimSpec, thresholds: Mapping[str, float] | None = None) -> 
     THRESHOLDS.update(thresholds or {})
     CLAIMS[:] = sorted([c for c in CLAIMS if c.id != spec.id] + [spec], key=_order)
     return spec
+
+
+def spec(claim_id: str) -> ClaimSpec:
+    """The registered :class:`ClaimSpec` with this id."""
+    for s in CLAIMS:
+        if s.id == claim_id:
+            return s
+    raise ValueError(f"claim_id must be one of {[s.id for s in CLAIMS]}, got {claim_id!r}")
 
 
 def _order(spec: ClaimSpec) -> tuple[int, str]:

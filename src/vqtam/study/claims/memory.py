@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..stats import mean_ci, paired_differences
+from ..stats import mean_ci, noise_ratio_cells, paired_differences
 from ._core import Case, ClaimSpec, register
 from .common import deg, fmt, mci, share_range
 
@@ -150,11 +150,9 @@ def c1_numbers(tables: dict, settings, table: str = "E2") -> dict:
 
 def _ratio_numbers(records: list) -> dict:
     """C1p against the teaching / tracking noise ratio (E1r), and the headline's argument."""
-    from ..experiments.e1_noise_ratio import cells
-
     if not records:
         return {"_ratio": "the noise-ratio grid (E1r) did not run"}
-    cs = cells(records)
+    cs = noise_ratio_cells(records)
     word = lambda c: (  # noqa: E731
         f"{c['teaching_std_deg']:g}/{c['tracking_std_deg']:g} deg: {c['in_sequence']} of "
         f"{c['runs']}"

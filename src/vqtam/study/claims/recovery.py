@@ -9,7 +9,7 @@ perturbations up to ``rule_max_deg``; its local-linear output and the look-up ta
 from __future__ import annotations
 
 from ..experiments import e9_recovery as e9
-from ._core import Case, ClaimSpec, register
+from ._core import Case, ClaimSpec, register, spec
 
 _THRESHOLDS = {"E9_REPRODUCED_SHARE": e9.REPRODUCED_SHARE, "E9_PARTLY_SHARE": e9.PARTLY_SHARE}
 
@@ -94,3 +94,16 @@ register(
     ),
     _THRESHOLDS,
 )
+
+
+def verdict(numbers: dict) -> str:
+    """E9's rule: the verdict of C9 on these named numbers (:func:`c9_numbers`).
+
+    The rule is the table of cases registered as C9 (:data:`C9_CASES`): "reproduced" when
+    VQTAM is back on the eight in at least
+    :data:`vqtam.study.experiments.e9_recovery.REPRODUCED_SHARE` of the runs at every
+    perturbation up to ``rule_max_deg``, "partly" when in at least
+    :data:`vqtam.study.experiments.e9_recovery.PARTLY_SHARE` at each, "not reproduced"
+    otherwise.
+    """
+    return spec("C9").judge(numbers)[0]

@@ -10,7 +10,7 @@ state it should be); the accuracy criterion and the look-up table are reported b
 from __future__ import annotations
 
 from ..experiments import e8_stretch as e8
-from ._core import Case, ClaimSpec, register
+from ._core import Case, ClaimSpec, register, spec
 
 _THRESHOLDS = {"E8_PARTLY_SHARE": e8.PARTLY_SHARE}
 
@@ -105,3 +105,14 @@ register(
     ),
     _THRESHOLDS,
 )
+
+
+def verdict(numbers: dict) -> str:
+    """E8's rule: the verdict of C8 on these named numbers (:func:`c8_numbers`).
+
+    The rule itself is the table of cases registered as C8 (:data:`C8_CASES`): "reproduced"
+    when the smallest memory is L + 1 in every case, "partly" when in at least
+    :data:`vqtam.study.experiments.e8_stretch.PARTLY_SHARE` of them, "not reproduced"
+    otherwise.
+    """
+    return spec("C8").judge(numbers)[0]

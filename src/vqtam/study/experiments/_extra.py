@@ -17,7 +17,6 @@ from ..runner.sweep import Task, run_trials
 __all__ = [
     "as_study_tasks",
     "keyed",
-    "no_records_figure",
     "records_of",
     "run_records",
     "trial_kwargs",
@@ -66,12 +65,3 @@ def run_records(
 
     model = tuple(PAPER_MODEL.items()) if study_model is None else tuple(study_model)
     return records_of(make_tasks(settings, model, tracking_std_deg, base_seed), n_jobs)
-
-
-def no_records_figure(key: str):
-    """A small figure that says the run has no records of ``key``."""
-    from ..report.figure_style import _figure
-
-    fig = _figure((4.0, 1.0))
-    fig.text(0.5, 0.5, f"this run has no {key} records", ha="center", va="center")
-    return fig

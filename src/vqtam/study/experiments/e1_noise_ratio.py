@@ -11,14 +11,14 @@ calls for (``in_sequence``, as C1 counts them).
 
 One trial per (eight, seed): the recording at each teaching noise (seeds of
 :func:`~vqtam.study.runner.protocol.unit_seeds`), VQTAM memory 1 with the study's settings, one
-closed loop per tracking noise. Records under ``"E1_ratio"``.
+closed loop per tracking noise. Records under ``"E1_ratio"``; their cells are
+:func:`vqtam.study.stats.noise_ratio_cells`, their figure
+:func:`vqtam.study.report.figures_readings.e1_noise_ratio`.
 """
 
 from __future__ import annotations
 
 from typing import Any
-
-import numpy as np
 
 from ..runner.protocol import (
     fit_method,
@@ -33,8 +33,6 @@ from ..runner.sweep import Task
 __all__ = [
     "TEACHING_STDS_DEG",
     "TRACKING_STDS_DEG",
-    "cells",
-    "ratio_figure",
     "ratio_unit",
     "study_tasks",
 ]
@@ -103,73 +101,3 @@ def study_tasks(study: Any) -> list[Task]:
             for k, name in enumerate(EIGHT_NAMES)
         ],
     )
-
-
-def cells(records: list[dict]) -> list[dict[str, Any]]:
-    """Per (teaching, tracking): runs, runs in sequence, their share, the ratio."""
-    out = []
-    teach = sorted({r["teaching_std_deg"] for r in records})
-    track = sorted({r["tracking_std_deg"] for r in records})
-    for a in teach:
-        for b in track:
-            rs = [r for r in records if r["teaching_std_deg"] == a and r["tracking_std_deg"] == b]
-            k = sum(r["in_sequence"] for r in rs)
-            out.append(
-                {
-                    "teaching_std_deg": a,
-                    "tracking_std_deg": b,
-                    "ratio": a / b if b > 0 else float("inf"),
-                    "runs": len(rs),
-                    "in_sequence": int(k),
-                    "share": k / len(rs) if rs else float("nan"),
-                }
-            )
-    return out
-
-
-def ratio_figure(result: Any):
-    """The grid as a heat map: share of memory-1 runs in sequence, counts written in."""
-    from ..report.figure_style import _figure
-
-    recs = result.tables.get("E1_ratio") or []
-    if not recs:
-        from ._extra import no_records_figure
-
-        return no_records_figure("E1_ratio")
-    cs = cells(recs)
-    teach = sorted({c["teaching_std_deg"] for c in cs})
-    track = sorted({c["tracking_std_deg"] for c in cs})
-    grid = np.array(
-        [
-            [
-                next(c for c in cs if c["teaching_std_deg"] == a and c["tracking_std_deg"] == b)
-                for b in track
-            ]
-            for a in teach
-        ]
-    )
-    share = np.array([[c["share"] for c in row] for row in grid])
-    fig = _figure((4.6, 3.6))
-    ax = fig.subplots()
-    im = ax.imshow(share, vmin=0, vmax=1, cmap="viridis", origin="lower")
-    for i in range(len(teach)):
-        for j in range(len(track)):
-            c = grid[i, j]
-            ax.text(
-                j,
-                i,
-                f"{c['in_sequence']}/{c['runs']}\nratio {c['ratio']:g}",
-                ha="center",
-                va="center",
-                fontsize=8,
-                color="white" if c["share"] < 0.6 else "black",
-            )
-    ax.set_xticks(range(len(track)), [f"{b:g}" for b in track])
-    ax.set_yticks(range(len(teach)), [f"{a:g}" for a in teach])
-    ax.set_xlabel("tracking noise of the loop (deg per joint)")
-    ax.set_ylabel("teaching noise of the recording (deg)")
-    ax.set_title(
-        "memory 1, crossing recorded at each pass:\nruns in the eight's sequence", fontsize=9
-    )
-    fig.colorbar(im, ax=ax, label="share of runs")
-    return fig

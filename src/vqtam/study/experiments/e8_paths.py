@@ -8,7 +8,8 @@ states are solved once and reused, so their joint vectors repeat exactly. The jo
 come from the toolbox's analytic ``ikine_a`` on the branch of :mod:`vqtam.robot.paths.eights`,
 moved
 into the joint limits with that module's helper, and are checked as the eights are (forward
-kinematics, limits with margin, largest joint step). :data:`GEOMETRIES` holds three planes.
+kinematics, limits with margin, largest joint step). :data:`GEOMETRIES` holds three planes
+(defined with E8's settings, :mod:`vqtam.study.settings_beyond`).
 :func:`reproduces` scores closed-loop setpoints against the taught states.
 """
 
@@ -21,15 +22,9 @@ import numpy as np
 
 from ..._validation import check_int
 from ..runner.protocol import ORDER_TOLERANCE_FRACTION
+from ..settings_beyond import GEOMETRIES
 
 __all__ = ["GEOMETRIES", "StretchTrajectory", "reproduces", "stretch_trajectory"]
-
-#: Planes of the trajectories: name -> (centre (m), stretch direction, lobe direction).
-GEOMETRIES: dict[str, tuple[tuple[float, float, float], tuple, tuple]] = {
-    "vertical": ((0.55, -0.15, 0.45), (0.0, 0.0, 1.0), (0.0, 1.0, 0.0)),
-    "horizontal": ((0.55, -0.15, 0.50), (1.0, 0.0, 0.0), (0.0, 1.0, 0.0)),
-    "sagittal": ((0.55, -0.15, 0.45), (1.0, 0.0, 0.0), (0.0, 0.0, 1.0)),
-}
 
 _LIMIT_MARGIN = np.deg2rad(5.0)
 _MAX_JOINT_STEP = np.deg2rad(60.0)

@@ -33,8 +33,8 @@ Two criteria are recorded per run: *in order* (every setpoint is nearer the stat
 than any other state: the order the memory is about) and *reproduced* (in order and within the
 tolerance: the order and the accuracy). The prediction is about the order.
 
-Verdict (:func:`verdict`)
--------------------------
+Verdict (:func:`vqtam.study.claims.stretch.verdict`)
+----------------------------------------------------
 Judged on the order: reproduced when the smallest memory equals L + 1 in every (geometry,
 seed, L) case of VQTAM; partly when it does in at least :data:`PARTLY_SHARE` of them; not
 reproduced otherwise. The accuracy criterion is reported beside it.
@@ -42,103 +42,34 @@ reproduced otherwise. The accuracy criterion is reported beside it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from ..._validation import check_int, check_real
 from ..runner.protocol import fit_method, single_threaded_numba, unit_seeds
 from ..runner.sweep import Task
-from ._extra import as_study_tasks, no_records_figure, run_records, trial_kwargs
+from ..settings_beyond import PROTOCOLS, E8Settings
+from ._extra import as_study_tasks, run_records, trial_kwargs
 from .e8_paths import GEOMETRIES, StretchTrajectory, reproduces, stretch_trajectory
 
 __all__ = [
     "GEOMETRIES",
     "E8Settings",
     "StretchTrajectory",
-    "e8_figure",
     "run_e8",
     "smallest_memories",
     "stretch_trajectory",
     "summarize_e8",
-    "verdict",
 ]
 
 #: Methods of E8: VQTAM with the study's settings and the look-up table (reference).
 E8_METHODS = ("VQTAM", "LookupTable")
-
-#: How the repeated stretch is taught: its recordings reused, or recorded at each pass.
-PROTOCOLS = ("once", "each pass")
 
 #: Share of cases at which the prediction must hold for "partly".
 PARTLY_SHARE = 0.8
 
 #: First spawn key of E8's seed sequences (unit_seeds' eight index), clear of the eights' 0-3.
 SEED_KEY = 800
-
-
-@dataclass(frozen=True)
-class E8Settings:
-    """What E8 runs.
-
-    Attributes
-    ----------
-    stretches : tuple of int
-        Stretch lengths L.
-    geometries : tuple of str
-        Keys of :data:`GEOMETRIES`.
-    n_seeds : int
-        Seeds per geometry (teaching, training and plant noise from :func:`unit_seeds`).
-    extra_memories : int
-        Memories 1 .. L + extra_memories are run (so L + 1 and at least one longer).
-    lobe_states : int
-        M, states of each lobe.
-    spacing, lobe_width : float
-        Distance between stretch states and half-width of a lobe, metres.
-    protocols : tuple of str
-        How the repeated stretch is taught (:data:`PROTOCOLS`): ``"once"`` (its recordings
-        reused at the second pass: memories <= L then see identical windows and fail by
-        construction) and ``"each pass"`` (recorded anew at the second pass, so memories <= L
-        are really tried: the tracking noise may tell the passes apart). C8 is judged on
-        ``"each pass"`` when it ran.
-    """
-
-    stretches: tuple[int, ...] = (1, 2, 3, 4)
-    geometries: tuple[str, ...] = ("vertical", "horizontal", "sagittal")
-    n_seeds: int = 4
-    extra_memories: int = 2
-    lobe_states: int = 3
-    spacing: float = 0.09
-    lobe_width: float = 0.25
-    protocols: tuple[str, ...] = ("once", "each pass")
-
-    @classmethod
-    def quick(cls) -> E8Settings:
-        """For ``--quick``: two geometries, one seed (8 cases, about 0.6 s of CPU)."""
-        return cls(geometries=("vertical", "horizontal"), n_seeds=1)
-
-    @classmethod
-    def tiny(cls) -> E8Settings:
-        """The smallest run that still judges the rule (tests)."""
-        return cls(stretches=(1, 2), geometries=("vertical",), n_seeds=1, extra_memories=1)
-
-    def check(self) -> E8Settings:
-        """Validate; returns self."""
-        for L in self.stretches:
-            check_int(L, "stretches", minimum=1)
-        for g in self.geometries:
-            if g not in GEOMETRIES:
-                raise ValueError(f"geometries must be among {sorted(GEOMETRIES)}, got {g!r}")
-        check_int(self.n_seeds, "n_seeds", minimum=1)
-        check_int(self.extra_memories, "extra_memories", minimum=1)
-        check_int(self.lobe_states, "lobe_states", minimum=2)
-        check_real(self.spacing, "spacing", low=0.0, low_open=True)
-        check_real(self.lobe_width, "lobe_width", low=0.0, low_open=True)
-        for p in self.protocols:
-            if p not in PROTOCOLS:
-                raise ValueError(f"protocols must be among {PROTOCOLS}, got {p!r}")
-        return self
 
 
 def run_case(
@@ -327,18 +258,6 @@ def summarize_e8(
     }
 
 
-def verdict(numbers: dict[str, Any]) -> str:
-    """E8's rule: the verdict of the study's claim C8 on these named numbers.
-
-    The rule itself is the table of cases registered as C8 (:mod:`vqtam.study.claims.stretch`):
-    "reproduced" when the smallest memory is L + 1 in every case, "partly" when in at least
-    :data:`PARTLY_SHARE` of them, "not reproduced" otherwise.
-    """
-    from ..claims import spec
-
-    return spec("C8").judge(numbers)[0]
-
-
 def table_rows(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """One row per (protocol, method, criterion, stretch length): the smallest memory found."""
     rows = []
@@ -382,22 +301,3 @@ def study_tasks(study: Any) -> list[Task]:
     return as_study_tasks(
         "E8", tasks(study.e8, study.model, study.tracking_std_deg, study.base_seed)
     )
-
-
-def figure_from_result(result: Any):
-    """The E8 figure of a :class:`~vqtam.study.runner.run.StudyResult` (a note if it has no E8)."""
-    records = result.tables.get("E8") or []
-    once = [r for r in records if r.get("protocol", "once") == "once"]
-    return e8_figure(once) if once else no_records_figure("E8")
-
-
-def e8_figure(records: list[dict[str, Any]]):
-    """Left: runs in order against memory, one colour per stretch length (VQTAM solid, the
-    look-up table dotted). Right: the smallest memory against the stretch length, for the order
-    and for the order within the tolerance, with the prediction L + 1.
-
-    Drawn by :func:`vqtam.study.report.figures_beyond.e8_figure`.
-    """
-    from ..report.figures_beyond import e8_figure as draw
-
-    return draw(records)

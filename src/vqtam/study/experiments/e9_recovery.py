@@ -26,8 +26,8 @@ eight's order (some phase j: setpoint k + i near state (j + i) mod 8), so a run 
 lobe is not back. ``steps_to_return`` is that k (0: the first setpoint already starts a lap);
 ``stays``: the run keeps that phase to its last setpoint.
 
-Verdict (:func:`verdict`)
--------------------------
+Verdict (:func:`vqtam.study.claims.recovery.verdict`)
+-----------------------------------------------------
 For the method judged (VQTAM): reproduced when it is back on the eight in at least
 :data:`REPRODUCED_SHARE` of the runs at every perturbation up to ``rule_max_deg``; partly when
 at least :data:`PARTLY_SHARE` at each; not reproduced otherwise. Larger perturbations are
@@ -36,12 +36,10 @@ reported, not judged.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from ..._validation import check_int, check_real
 from ..runner.protocol import (
     fit_method,
     order_tolerance,
@@ -50,17 +48,17 @@ from ..runner.protocol import (
     unit_seeds,
 )
 from ..runner.sweep import Task
-from ._extra import as_study_tasks, no_records_figure, run_records, trial_kwargs
+from ..settings_beyond import LAP as _LAP
+from ..settings_beyond import E9Settings
+from ._extra import as_study_tasks, run_records, trial_kwargs
 
 __all__ = [
     "E9_METHODS",
     "E9Settings",
-    "e9_figure",
     "perturbed_history",
     "return_step",
     "run_e9",
     "summarize_e9",
-    "verdict",
 ]
 
 #: The methods of E9: label -> (METHODS key, extra VQTAM settings).
@@ -70,57 +68,16 @@ E9_METHODS: dict[str, tuple[str, dict[str, Any]]] = {
     "LookupTable": ("LookupTable", {}),
 }
 
+#: How the report names the methods.
+_LABELS = {
+    "VQTAM": "VQTAM (winner output)",
+    "VQTAM llm": "VQTAM, local-linear output",
+    "LookupTable": "look-up table",
+}
+
 #: Share of runs back on the eight for "reproduced", and for "partly".
 REPRODUCED_SHARE = 0.9
 PARTLY_SHARE = 0.5
-
-#: States of one lap of an eight.
-_LAP = 8
-
-
-@dataclass(frozen=True)
-class E9Settings:
-    """What E9 runs.
-
-    Attributes
-    ----------
-    perturbations_deg : tuple of float
-        delta, the distance of each perturbed history row from the operator's start, degrees.
-    n_seeds : int
-        Seeds per eight (teaching, training and plant noise, :func:`unit_seeds`).
-    n_draws : int
-        Random perturbation directions per seed.
-    n_steps : int
-        Setpoints per run (the last lap must fit: at least 8).
-    rule_max_deg : float
-        The verdict judges perturbations up to this size.
-    """
-
-    perturbations_deg: tuple[float, ...] = (2.0, 5.0, 10.0, 15.0, 20.0)
-    n_seeds: int = 5
-    n_draws: int = 2
-    n_steps: int = 24
-    rule_max_deg: float = 10.0
-
-    @classmethod
-    def quick(cls) -> E9Settings:
-        """For ``--quick``: three sizes, one seed (8 runs per size and method)."""
-        return cls(perturbations_deg=(2.0, 10.0, 20.0), n_seeds=1)
-
-    @classmethod
-    def tiny(cls) -> E9Settings:
-        """The smallest run that still judges the rule (tests)."""
-        return cls(perturbations_deg=(2.0, 20.0), n_seeds=1, n_draws=1, n_steps=16)
-
-    def check(self) -> E9Settings:
-        """Validate; returns self."""
-        for d in self.perturbations_deg:
-            check_real(d, "perturbations_deg", low=0.0)
-        check_int(self.n_seeds, "n_seeds", minimum=1)
-        check_int(self.n_draws, "n_draws", minimum=1)
-        check_int(self.n_steps, "n_steps", minimum=_LAP)
-        check_real(self.rule_max_deg, "rule_max_deg", low=0.0)
-        return self
 
 
 def perturbed_history(history: np.ndarray, directions: np.ndarray, delta_deg: float):
@@ -320,20 +277,6 @@ def summarize_e9(records: list[dict[str, Any]]) -> dict[str, Any]:
     return out
 
 
-def verdict(numbers: dict[str, Any]) -> str:
-    """E9's rule: the verdict of the study's claim C9 on these named numbers.
-
-    The rule is the table of cases registered as C9 (:mod:`vqtam.study.claims.recovery`):
-    "reproduced" when VQTAM is back on the eight in at least :data:`REPRODUCED_SHARE` of the
-    runs at every perturbation up to ``rule_max_deg``, "partly" when in at least
-    :data:`PARTLY_SHARE` at each, "not reproduced" otherwise. ``numbers`` are C9's
-    (:func:`vqtam.study.claims.recovery.c9_numbers`).
-    """
-    from ..claims import spec
-
-    return spec("C9").judge(numbers)[0]
-
-
 def table_rows(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
     """One row per (method, perturbation) for the report."""
     n = summarize_e9(records)
@@ -363,30 +306,3 @@ def study_tasks(study: Any) -> list[Task]:
     return as_study_tasks(
         "E9", tasks(study.e9, study.model, study.tracking_std_deg, study.base_seed)
     )
-
-
-def figure_from_result(result: Any):
-    """The E9 figure of a :class:`~vqtam.study.runner.run.StudyResult` (a note if it has no E9)."""
-    records = result.tables.get("E9") or []
-    return (
-        e9_figure(records, result.settings.e9.rule_max_deg) if records else no_records_figure("E9")
-    )
-
-
-_LABELS = {
-    "VQTAM": "VQTAM (winner output)",
-    "VQTAM llm": "VQTAM, local-linear output",
-    "LookupTable": "look-up table",
-}
-
-
-def e9_figure(records: list[dict[str, Any]], rule_max_deg: float | None = None):
-    """Left: runs back on the eight (bars) and back at the state an undisturbed start would be
-    at (dots), per perturbation and method. Right: the setpoints it took (median and min-max
-    over the runs that came back). The judged perturbations are shaded.
-
-    Drawn by :func:`vqtam.study.report.figures_beyond.e9_figure`.
-    """
-    from ..report.figures_beyond import e9_figure as draw
-
-    return draw(records, rule_max_deg)

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["DPI", "PAGE_HEIGHT_IN", "PAGE_WIDTH_IN", "STYLE"]
+__all__ = ["DPI", "PAGE_HEIGHT_IN", "PAGE_WIDTH_IN", "STYLE", "no_records_figure"]
 
 _METHOD_COLORS = {"VQTAM": "#1f77b4", "LookupTable": "#d62728", "CTH": "#2ca02c"}
 _NBH_COLORS = {"bubble": "#1f77b4", "gaussian": "#ff7f0e"}
@@ -83,6 +83,13 @@ def _figure(figsize):
         )
     fig = Figure(figsize=figsize, dpi=DPI, layout="constrained")
     FigureCanvasAgg(fig)
+    return fig
+
+
+def no_records_figure(key: str):
+    """A small figure that says the run has no records of ``key``."""
+    fig = _figure((4.0, 1.0))
+    fig.text(0.5, 0.5, f"this run has no {key} records", ha="center", va="center")
     return fig
 
 

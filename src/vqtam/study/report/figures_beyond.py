@@ -1,10 +1,10 @@
 """Figures of the study's own experiments beyond the paper: E8 (stretch) and E9 (recovery).
 
-Each takes the experiment's tidy records and returns a ``matplotlib.figure.Figure``, drawn as
-the paper's figures are (:mod:`vqtam.study.report.figure_style`); angles in degrees. The
-experiments'
-modules offer them too (:func:`vqtam.study.experiments.e8_stretch.e8_figure`,
-:func:`vqtam.study.experiments.e9_recovery.e9_figure`).
+:func:`e8_figure` and :func:`e9_figure` take the experiment's tidy records and return a
+``matplotlib.figure.Figure``, drawn as the paper's figures are
+(:mod:`vqtam.study.report.figure_style`); angles in degrees. :func:`e8_from_result` and
+:func:`e9_from_result` draw them from a :class:`~vqtam.study.runner.run.StudyResult` for the
+report (a note when the run has no records).
 """
 
 from __future__ import annotations
@@ -15,11 +15,26 @@ import numpy as np
 
 from ..experiments.e8_stretch import smallest_memories
 from ..experiments.e9_recovery import _LABELS, summarize_e9
-from .figure_style import _figure, _styled
+from .figure_style import _figure, _styled, no_records_figure
 
-__all__ = ["e8_figure", "e9_figure"]
+__all__ = ["e8_figure", "e8_from_result", "e9_figure", "e9_from_result"]
 
 _E9_COLORS = {"VQTAM": "#1f77b4", "VQTAM llm": "#9467bd", "LookupTable": "#d62728"}
+
+
+def e8_from_result(result: Any):
+    """The E8 figure of a :class:`~vqtam.study.runner.run.StudyResult` (a note if it has no E8)."""
+    records = result.tables.get("E8") or []
+    once = [r for r in records if r.get("protocol", "once") == "once"]
+    return e8_figure(once) if once else no_records_figure("E8")
+
+
+def e9_from_result(result: Any):
+    """The E9 figure of a :class:`~vqtam.study.runner.run.StudyResult` (a note if it has no E9)."""
+    records = result.tables.get("E9") or []
+    return (
+        e9_figure(records, result.settings.e9.rule_max_deg) if records else no_records_figure("E9")
+    )
 
 
 def e8_figure(records: list[dict[str, Any]]):

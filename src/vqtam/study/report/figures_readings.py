@@ -1,4 +1,4 @@
-"""Figures of the study's extra readings: E3's three readings, E4's Gaussian widths.
+"""Figures of the study's extra readings: E1r's noise ratio, E3's three readings, E4's widths.
 
 Kept apart from :mod:`vqtam.study.report.figures` (the paper's figures); same style and helpers.
 """
@@ -9,11 +9,20 @@ from typing import Any
 
 import numpy as np
 
-from ..stats import mean_ci
+from ..stats import mean_ci, noise_ratio_cells
 from . import summary
-from .figure_style import _METHOD_COLORS, _band, _figure, _log_ticks, _pooled, _sqrt_axis, _styled
+from .figure_style import (
+    _METHOD_COLORS,
+    _band,
+    _figure,
+    _log_ticks,
+    _pooled,
+    _sqrt_axis,
+    _styled,
+    no_records_figure,
+)
 
-__all__ = ["e3_readings", "e4_sigma0"]
+__all__ = ["e1_noise_ratio", "e3_readings", "e4_sigma0"]
 
 _READING_TITLES = {
     "E3": "closed loop, fresh noise\neach step (headline)",
@@ -96,4 +105,48 @@ def e4_sigma0(result: Any):
         ax.grid(alpha=0.3, which="both")
     axes[0].set_ylabel("NRMSE (deg)")
     axes[1].legend(frameon=False)
+    return fig
+
+
+def e1_noise_ratio(result: Any):
+    """E1r's grid as a heat map: share of memory-1 runs in sequence, counts written in."""
+    recs = result.tables.get("E1_ratio") or []
+    if not recs:
+        return no_records_figure("E1_ratio")
+    cs = noise_ratio_cells(recs)
+    teach = sorted({c["teaching_std_deg"] for c in cs})
+    track = sorted({c["tracking_std_deg"] for c in cs})
+    grid = np.array(
+        [
+            [
+                next(c for c in cs if c["teaching_std_deg"] == a and c["tracking_std_deg"] == b)
+                for b in track
+            ]
+            for a in teach
+        ]
+    )
+    share = np.array([[c["share"] for c in row] for row in grid])
+    fig = _figure((4.6, 3.6))
+    ax = fig.subplots()
+    im = ax.imshow(share, vmin=0, vmax=1, cmap="viridis", origin="lower")
+    for i in range(len(teach)):
+        for j in range(len(track)):
+            c = grid[i, j]
+            ax.text(
+                j,
+                i,
+                f"{c['in_sequence']}/{c['runs']}\nratio {c['ratio']:g}",
+                ha="center",
+                va="center",
+                fontsize=8,
+                color="white" if c["share"] < 0.6 else "black",
+            )
+    ax.set_xticks(range(len(track)), [f"{b:g}" for b in track])
+    ax.set_yticks(range(len(teach)), [f"{a:g}" for a in teach])
+    ax.set_xlabel("tracking noise of the loop (deg per joint)")
+    ax.set_ylabel("teaching noise of the recording (deg)")
+    ax.set_title(
+        "memory 1, crossing recorded at each pass:\nruns in the eight's sequence", fontsize=9
+    )
+    fig.colorbar(im, ax=ax, label="share of runs")
     return fig

@@ -8,8 +8,8 @@ import numpy as np
 
 from ...report import Section
 from ..claims import RELIABLE
-from ..experiments import e1_noise_ratio
 from ..runner.protocol import ORDER_TOLERANCE_FRACTION, order_tolerance
+from ..stats import noise_ratio_cells
 from . import summary
 from .tables import Context, bubble_minus_gaussian, headline_rows, pooled, table
 
@@ -187,7 +187,7 @@ def e2_memory(ctx: Context) -> Section:
                             figs["e1_noise_ratio"],
                             table(
                                 "e1_noise_ratio",
-                                e1_noise_ratio.cells(t["E1_ratio"]),
+                                noise_ratio_cells(t["E1_ratio"]),
                                 caption="Memory 1, crossing recorded at each pass: runs in "
                                 "sequence by teaching / tracking noise (E1r)",
                             ),

@@ -16,10 +16,10 @@ from typing import Any
 
 from ...report import Figure, Section, write_report
 from ..claims import Claim, evaluate_claims
-from ..experiments import e1_noise_ratio, e8_stretch, e9_recovery
 from . import beyond as B
 from . import figure_style
 from . import figures as F
+from . import figures_beyond as FB
 from . import figures_readings as FR
 from . import paper as P
 from .tables import Context, headline_rows, raw_tables
@@ -92,7 +92,7 @@ FIGURES: dict[str, tuple[Any, dict, str, int]] = {
     ),
     "e2_memory": (F.e2_memory, {}, "Fig. 4a: NRMSE against the memory order.", figure_style.DPI),
     "e1_noise_ratio": (
-        e1_noise_ratio.ratio_figure,
+        FR.e1_noise_ratio,
         {},
         "E1r: memory 1 with the crossing recorded at each pass, runs in the eight's sequence "
         "against the teaching noise of the recording and the tracking noise of the loop.",
@@ -143,7 +143,7 @@ FIGURES: dict[str, tuple[Any, dict, str, int]] = {
         figure_style.DPI,
     ),
     "e8_stretch": (
-        e8_stretch.figure_from_result,
+        FB.e8_from_result,
         {},
         "E8: runs in order against memory per stretch length L (left; VQTAM solid, look-up "
         "table dotted, on top of each other where equal) and the smallest memory against L "
@@ -151,7 +151,7 @@ FIGURES: dict[str, tuple[Any, dict, str, int]] = {
         figure_style.DPI,
     ),
     "e9_recovery": (
-        e9_recovery.figure_from_result,
+        FB.e9_from_result,
         {},
         "E9: runs back on the eight from a perturbed start (left, bars; dots: at the state an "
         "undisturbed start would be at) and the setpoints it took (right).",
