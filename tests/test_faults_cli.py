@@ -440,6 +440,7 @@ def test_the_extras_in_pyproject_bring_every_package_the_code_imports():
             else:
                 continue
             for top in tops:
+                top = {"mpl_toolkits": "matplotlib"}.get(top, top)  # matplotlib ships it
                 if not top.startswith("_") and top not in _CORE:
                     assert top in listed, (path.name, top)
 
