@@ -24,6 +24,7 @@ from hypothesis import strategies as st
 
 import vqtam
 from faults_helpers import ALLOCATION_LIMIT, assert_clean_error, run_cli
+from log_records import make_log
 from vqtam import TrajectoryModel
 from vqtam.io import MAX_BYTES, read_trajectory
 from vqtam.robot.files import read_log, write_log
@@ -305,25 +306,7 @@ def test_npz_trajectories(tmp_path, names):
 
 # ---------------------------------------------------------------------------- logs
 def _log(n=3, nj=2) -> ReproductionLog:
-    z = np.zeros(n)
-    return ReproductionLog(
-        setpoints=np.zeros((n, nj)),
-        measured=np.zeros((n, nj)),
-        ee_positions=np.zeros((n, 3)),
-        timestamps=z,
-        step_time=z,
-        model_time=z,
-        supervisor_time=z,
-        plant_time=z,
-        initial_history=np.zeros((2, nj)),
-        held_setpoint=np.full(nj, np.nan),
-        rejected_setpoint=np.full(nj, np.nan),
-        rejected_measurement=np.full(nj, np.nan),
-        stop_reason="completed",
-        stop_message="",
-        stop_step=n,
-        meta={},
-    )
+    return make_log(n, nj)
 
 
 @SETTINGS

@@ -16,6 +16,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from faults_helpers import assert_clean_error, run_cli
+from log_records import make_log
 from vqtam.cli import main
 from vqtam.robot import read_log, write_log
 from vqtam.robot.files.journal import journal_path
@@ -35,26 +36,7 @@ def model_file(tmp_path_factory):
 
 
 def _log(n=3, nj=6, seed=0) -> ReproductionLog:
-    rng = np.random.default_rng(seed)
-    z = rng.random(n)
-    return ReproductionLog(
-        setpoints=rng.random((n, nj)),
-        measured=rng.random((n, nj)),
-        ee_positions=rng.random((n, 3)),
-        timestamps=z,
-        step_time=z,
-        model_time=z,
-        supervisor_time=z,
-        plant_time=z,
-        initial_history=np.zeros((2, nj)),
-        held_setpoint=np.full(nj, np.nan),
-        rejected_setpoint=np.full(nj, np.nan),
-        rejected_measurement=np.full(nj, np.nan),
-        stop_reason="completed",
-        stop_message="",
-        stop_step=n,
-        meta={},
-    )
+    return make_log(n, nj, seed)
 
 
 def _nothing_beside(folder, *names):

@@ -21,6 +21,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from faults_helpers import assert_clean_error, run_cli
+from log_records import make_log
 from vqtam.io.safe import member_path
 from vqtam.report import MARKER, Section, Table, check_out_dir, write_report
 from vqtam.robot import read_log, write_log
@@ -39,25 +40,7 @@ def _write(out, tag="a"):
 
 
 def _log(n=3, nj=2) -> ReproductionLog:
-    z = np.zeros(n)
-    return ReproductionLog(
-        setpoints=np.zeros((n, nj)),
-        measured=np.zeros((n, nj)),
-        ee_positions=np.zeros((n, 3)),
-        timestamps=z,
-        step_time=z,
-        model_time=z,
-        supervisor_time=z,
-        plant_time=z,
-        initial_history=np.zeros((2, nj)),
-        held_setpoint=np.full(nj, np.nan),
-        rejected_setpoint=np.full(nj, np.nan),
-        rejected_measurement=np.full(nj, np.nan),
-        stop_reason="completed",
-        stop_message="",
-        stop_step=n,
-        meta={},
-    )
+    return make_log(n, nj)
 
 
 # ------------------------------------------------------------------------- manifests
