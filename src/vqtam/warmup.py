@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import sys
 import time
+import warnings
 from collections.abc import Callable
 
 import numpy as np
@@ -32,14 +33,17 @@ __all__ = ["STEPS", "steps_for_installed", "warm_up"]
 
 def _outputs() -> None:
     from vqtam import TrajectoryModel
+    from vqtam.sizing import MapSizeWarning
 
     t = np.linspace(0.0, 2.0 * np.pi, 25)
     q = np.column_stack([np.sin(t), np.sin(t) * np.cos(t)])
     for output in ("winner", "llm", "ksom"):
         for neighborhood in ("bubble", "gaussian"):
-            model = TrajectoryModel(
-                memory=2, output=output, neighborhood=neighborhood, n_neurons=20, n_iter=200
-            ).fit(q, cyclic=True)
+            with warnings.catch_warnings():  # a map kept small on purpose: it only compiles
+                warnings.simplefilter("ignore", MapSizeWarning)
+                model = TrajectoryModel(
+                    memory=2, output=output, neighborhood=neighborhood, n_neurons=20, n_iter=200
+                ).fit(q, cyclic=True)
             model.rollout(model.start_histories_[0], 3)
             model.predict_next(q[:2])  # the validated one-row kernel
             fast = model.fast_path()
