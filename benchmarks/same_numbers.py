@@ -7,7 +7,8 @@ Usage::
 Every number, string and list of the two files must be identical, bit for bit, except what a
 run measures of the machine rather than of the robot: wall-clock and CPU times (keys ending in
 ``_s``, ``_ms``, ``_us``, with or without ``_median``, keys with ``seconds``, the whole
-``timings_s`` block) and the ``command`` line (its ``--out`` differs). CI runs the quick study
+``timings_s`` block, and the budget table's shares of those times, ``*_share_pct``) and the
+``command`` line (its ``--out`` differs). CI runs the quick study
 under the default OpenBLAS kernel and under ``OPENBLAS_CORETYPE=Sandybridge`` and compares the
 two with this script (issue 20). Exit status 0 when they agree, 1 with one line per difference
 (at most 40) otherwise, 2 on a usage error.
@@ -21,7 +22,7 @@ import re
 import sys
 from pathlib import Path
 
-_TIMING = re.compile(r"(^|_)(s|ms|us)(_median)?$|seconds|^timings_s$|^command$")
+_TIMING = re.compile(r"(^|_)(s|ms|us)(_median)?$|_share_pct$|seconds|^timings_s$|^command$")
 
 
 def is_timing(key: str) -> bool:
