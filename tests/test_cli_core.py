@@ -1,4 +1,5 @@
 import json
+import os
 
 import numpy as np
 import pytest
@@ -118,6 +119,10 @@ def test_info_shows_every_fitted_setting(tmp_path, eight, capsys):
     assert info["map_size"] == "fits its data"  # a local-linear readout is not judged
 
 
+@pytest.mark.skipif(
+    os.environ.get("NUMBA_DISABLE_JIT") == "1",
+    reason="a 1000-neuron map on 500 states: hours as plain Python; the small fits cover the kernels",
+)
 def test_the_papers_map_on_500_states_warns_on_stderr_in_one_line(tmp_path, capsys):
     from vqtam import crossing_curve
 

@@ -27,6 +27,7 @@ pytestmark = pytest.mark.kernels
 
 @pytest.fixture(scope="module")
 def model_file(tmp_path_factory):
+    pytest.importorskip("roboticstoolbox")  # taught on the simulated PUMA: the robot extra
     folder = tmp_path_factory.mktemp("sizes")
     traj = folder / "eight.csv"
     assert main(["teach", "--eight", "vertical_gerono", "-o", str(traj)]) == 0

@@ -201,6 +201,7 @@ def test_a_dead_runs_journal_is_replaced_and_a_live_ones_kept(tmp_path):
 
 @pytest.mark.kernels
 def test_a_second_reproduce_on_the_same_log_says_so_in_one_line(tmp_path):
+    pytest.importorskip("roboticstoolbox")  # runs the simulated PUMA: the robot extra
     from vqtam.cli import main
 
     traj, model = tmp_path / "eight.csv", tmp_path / "m.npz"

@@ -20,15 +20,16 @@
 """
 
 from .._extras import require as _require
-from .._moved import install as _install_moved
-from .claims import VERDICTS, Claim, evaluate_claims
-from .report.write import write_study_report
-from .runner.run import StudyResult, run_study
-from .runner.sweep import Task, run_trials
-from .settings import PAPER_MODEL, RobotCondition, StudySettings
 
-_require("study", "vqtam.study")  # one line with the pip command when the extra is missing
+# first: one line with the pip command when the extra is missing, before any of its imports
+_require("study", "vqtam.study")
 
+from .._moved import install as _install_moved  # noqa: E402
+from .claims import VERDICTS, Claim, evaluate_claims  # noqa: E402
+from .report.write import write_study_report  # noqa: E402
+from .runner.run import StudyResult, run_study  # noqa: E402
+from .runner.sweep import Task, run_trials  # noqa: E402
+from .settings import PAPER_MODEL, RobotCondition, StudySettings  # noqa: E402
 
 # the flat layout's module names, answered by the modules at their new places
 _install_moved(
