@@ -39,6 +39,7 @@ import numpy as np
 from numba import njit
 
 from ..plants.obstacles import Box, Floor, Obstacle, Sphere
+from .capsule_kernels import _box_sdf
 
 __all__ = ["ArmSkeleton", "Hit"]
 
@@ -83,18 +84,7 @@ def _signed(kind, par, x, y, z):  # pragma: no cover - compiled
     if kind == 1:
         dx, dy, dz = x - par[0], y - par[1], z - par[2]
         return math.sqrt(dx * dx + dy * dy + dz * dz) - par[3]
-    # box: par = lower (3), upper (3)
-    ox = 0.0
-    m = -1e300
-    for i, v in enumerate((x, y, z)):
-        c = 0.5 * (par[i] + par[i + 3])
-        h = 0.5 * (par[i + 3] - par[i])
-        e = abs(v - c) - h
-        if e > 0.0:
-            ox += e * e
-        if e > m:
-            m = e
-    return math.sqrt(ox) + min(m, 0.0)
+    return _box_sdf(x, y, z, par)  # box: par = lower (3), upper (3); the capsules' own
 
 
 @njit(cache=True, nogil=True)
