@@ -34,20 +34,25 @@ def test_hold_goal_teaches_the_all_goal_window():
 #: 30 generated open strokes (coefficients, seed), fixed so that the verdict is no draw.
 _RNG = np.random.default_rng(2026)
 CASES = [(_RNG.uniform(-1, 1, (3, 2)), int(_RNG.integers(0, 100))) for _ in range(30)]
-#: How many of the 30 must settle, per output: measured 30, 30 and 22 of 30. KSOM's local
-#: linear maps can extrapolate past the goal's fixed point and run away (docs/core.md).
-MUST_SETTLE = {"winner": 30, "llm": 30, "ksom": 20}
+#: How many of the 30 must settle, per output: measured 30, 30 and 27 of 30 (22 before the
+#: map's reach bounded KSOM's extrapolation; docs/core.md). The 3 left circle the goal within
+#: 0.2 % of the extent, moving a little more than the check's 0.1 % per step.
+MUST_SETTLE = {"winner": 30, "llm": 30, "ksom": 27}
 
 
-def settles(output: str, a: np.ndarray, seed: int) -> bool:
-    """The rollout ends within 1 % of the stroke's extent of its last state, and at rest there
+def settled(path: np.ndarray, q: np.ndarray) -> bool:
+    """``path`` ends within 1 % of the stroke's extent of its last state, and at rest there
     (every step of the last AFTER / 2 below 0.1 % of the extent)."""
-    q = open_shape(a)
-    model = TrajectoryModel(output=output, random_state=seed).fit(q, cyclic=False)
-    path = model.rollout(model.start_histories_[0], len(q) - model.n_history_ + AFTER)
     extent = float(np.ptp(q, axis=0).max())
     steps = np.linalg.norm(np.diff(path[-AFTER // 2 :], axis=0), axis=1)
     return bool(np.linalg.norm(path[-1] - q[-1]) < 0.01 * extent and steps.max() < 1e-3 * extent)
+
+
+def settles(output: str, a: np.ndarray, seed: int) -> bool:
+    """A rollout past the end of stroke ``a`` learned with ``output`` is :func:`settled`."""
+    q = open_shape(a)
+    model = TrajectoryModel(output=output, random_state=seed).fit(q, cyclic=False)
+    return settled(model.rollout(model.start_histories_[0], len(q) - model.n_history_ + AFTER), q)
 
 
 @pytest.mark.parametrize("output", ["winner", "llm", "ksom"])
@@ -57,8 +62,16 @@ def test_rollout_settles_on_the_final_state(output):
 
 
 def test_the_settling_check_sees_a_rollout_that_runs_away():
-    # the control: a KSOM fit measured to run 20 units past a goal 1 unit away
-    assert not settles("ksom", np.array([[0.0, 0.0], [0.0, 0.0], [0.0, 0.75]]), 0)
+    q = open_shape(np.array([[0.0, 0.0], [0.0, 0.0], [0.0, 0.75]]))
+    away = np.vstack([q, q[-1] + np.outer(np.arange(1, AFTER + 1), [0.05, 0.0])])
+    assert not settled(away, q)
+    assert settled(np.vstack([q, np.repeat(q[-1:], AFTER, axis=0)]), q)
+
+
+def test_ksom_stays_within_the_maps_reach():
+    # this KSOM fit ran 20 units past a goal 1 unit away before the rollout kept to the map's
+    # reach (vqtam._trajectory_arrival); now it settles
+    assert settles("ksom", np.array([[0.0, 0.0], [0.0, 0.0], [0.0, 0.75]]), 0)
 
 
 def test_lookup_table_stays_on_the_final_state():

@@ -95,3 +95,8 @@ class ContextTable:
     def input(self, history: np.ndarray, lag: int, label: Any) -> np.ndarray:
         """x_in = [delay vector (eq. 12), context] for a checked history."""
         return np.concatenate([delay_vector(history, lag), self.vector(label)])
+
+    def inputs(self, histories: np.ndarray, lag: int, label: Any) -> np.ndarray:
+        """x_in for many checked histories (n, (memory - 1) lag + 1, n_dims) -> (n, d_in)."""
+        x = np.ascontiguousarray(histories[:, ::-1, :][:, :: int(lag)].reshape(len(histories), -1))
+        return np.hstack([x, np.tile(self.vector(label), (len(x), 1))])

@@ -3,7 +3,8 @@
 :class:`TrainingSet` is the fitting room's first half: it checks ``fit``'s X as scikit-learn
 checks X, splits it into demonstrations, chooses the tap spacing (``lag``, from the data unless
 given) and embeds them (eq. 12). :func:`map_params` is the second: the map's parameters from
-the preset and the ones given. The class trains its map on the result.
+the preset and the ones given. :func:`fit_model` is the fit itself: the map trained on the
+pairs (with the labels of :mod:`vqtam._trajectory_context`), every fitted attribute set.
 """
 
 from __future__ import annotations
@@ -13,11 +14,14 @@ from typing import Any
 
 import numpy as np
 
-from ._validation import _sk_array, check_int
+from ._trajectory_arrival import Arrival
+from ._trajectory_context import ContextTable
+from ._validation import _sk_array, check_choice, check_int
+from .estimator import VQTAM
 from .memory import choose_lag, delay_embed, history_length, hold_goal, prepare_sequences
-from .sizing import PAPER, data_sizes
+from .sizing import PAPER, PRESETS, data_sizes, map_size_problem
 
-__all__ = ["TrainingSet", "demonstrations", "map_params"]
+__all__ = ["TrainingSet", "demonstrations", "fit_model", "map_params"]
 
 
 def demonstrations(X: Any) -> list[np.ndarray]:
@@ -103,3 +107,29 @@ def map_params(preset: str, given: dict[str, Any], n_pairs: int) -> dict[str, An
     else:
         base = data_sizes(n_pairs, given.get("n_neurons"))
     return {**base, **given}
+
+
+def fit_model(model: Any, X: Any, cyclic: Any) -> str:
+    """Fit ``model`` (a :class:`vqtam.TrajectoryModel`) on X in place.
+
+    Sets every fitted attribute (``estimator_``, ``vqtam_params_``, ``context_table_``,
+    ``lag_``, ``n_history_``, ``n_dims_``, ``n_features_in_``, ``cyclic_``,
+    ``start_histories_``, ``training_sequences_``, ``arrival_``) and returns
+    :func:`vqtam.sizing.map_size_problem`'s line (empty when the map fits its data), for the
+    caller to warn with.
+    """
+    check_choice(model.preset, "preset", PRESETS)
+    data = TrainingSet.build(X, model.memory, cyclic, model.lag, model.preset)
+    table = ContextTable.fit(model.context, data.x_in, len(data.sequences))
+    model.vqtam_params_ = map_params(model.preset, model.params, len(data.x_in))
+    x_in = table.training_columns(data.x_in, data.sequence)
+    model.estimator_ = VQTAM(**model.vqtam_params_).fit(x_in, data.x_out)
+    model.context_table_ = table
+    model.lag_ = data.lag
+    model.n_history_ = history_length(data.memory, data.lag)
+    model.n_dims_ = model.n_features_in_ = data.n_dims
+    model.cyclic_ = data.cyclic
+    model.start_histories_ = data.starts
+    model.training_sequences_ = data.training
+    model.arrival_ = Arrival.of(model)
+    return map_size_problem(model)

@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from ._trajectory_arrival import Arrival
 from ._trajectory_context import ContextTable
 from ._validation import check_fitted
 from .estimator import VQTAM
@@ -94,4 +95,21 @@ class TrajectoryCodec:
                 f"model file is inconsistent: {est.n_features_in_} inputs for memory "
                 f"{model.memory}, {model.n_dims_} dimensions and {n_ctx} context labels"
             )
+        model.arrival_ = Arrival.of(model)  # derived: rebuilt from the map and the sequences
         return model
+
+    @classmethod
+    def pickled(cls, model: Any) -> dict:
+        """The pickle state of a fitted model: :meth:`encode`'s, with the parameters as given."""
+        return {"_vqtam_state": cls.encode(model), "_params": model.get_params(deep=False)}
+
+    @classmethod
+    def unpickle(cls, model: Any, state: dict) -> bool:
+        """Restore ``model`` in place from :meth:`pickled`'s state; False for another state
+        (an unfitted model's plain ``__dict__``)."""
+        if "_vqtam_state" not in state:
+            return False
+        fitted = cls.decode(type(model), *state["_vqtam_state"])
+        model.__dict__.update(fitted.__dict__)
+        model.__dict__.update(state["_params"])  # random_state and arrays exactly as given
+        return True

@@ -14,9 +14,10 @@ number of dimensions: 6 PUMA joints, 7-joint arms, 2-D handwriting.
 Beyond the paper: the map is sized from the data (``preset="data"``, :mod:`vqtam.sizing`;
 ``TrajectoryModel.paper()`` is the paper's), the taps may be spaced in time (``lag``), several
 trajectories may share one map with a one-hot label (``context="label"``, :meth:`select`), and
-the model is a scikit-learn estimator (:mod:`vqtam.model_selection`). Its rooms: the training
-set (:mod:`vqtam._trajectory_fit`), the context table (:mod:`vqtam._trajectory_context`) and
-the persistence codec (:mod:`vqtam._trajectory_state`), which the class holds.
+the model is a scikit-learn estimator (:mod:`vqtam.model_selection`). The class holds the
+parameters and reads the map; its rooms by role: fitting (:mod:`vqtam._trajectory_fit`), the
+context table (:mod:`vqtam._trajectory_context`), the arrival of open trajectories
+(:mod:`vqtam._trajectory_arrival`) and persistence (:mod:`vqtam._trajectory_state`).
 """
 
 from __future__ import annotations
@@ -28,18 +29,16 @@ from typing import Any
 import numpy as np
 from sklearn.base import BaseEstimator
 
-from ._trajectory_context import ContextTable
-from ._trajectory_fit import TrainingSet, map_params
+from ._trajectory_fit import fit_model
 from ._trajectory_state import TrajectoryCodec
-from ._validation import check_choice, check_fitted
+from ._validation import check_fitted
 from .estimator import VQTAM
 from .fastpath import one_row_predict
-from .memory import history_length as _history_length
 from .memory import prepare_sequences, start_histories
 from .model_selection import TrajectoryScoreMixin
 from .rollout import check_histories, check_history, rollout_delay_line
 from .selected import SelectedTrajectory
-from .sizing import PAPER, PRESETS, MapSizeWarning, map_size_problem, sizing_hint
+from .sizing import PAPER, PRESETS, MapSizeWarning, sizing_hint
 
 __all__ = [
     "PAPER",
@@ -111,6 +110,9 @@ random_state
     training_sequences_ : list of ndarray
         The sequences the model was trained on (closing repeats removed when cyclic).
     cyclic_ : bool
+    arrival_ : vqtam._trajectory_arrival.Arrival or None
+        How the rollout of an open fit arrives (it moves on from a stall off the goal and keeps
+        within the map's reach); None for a cyclic fit.
     context_table_ : ContextTable
         The one-hot labels of the training trajectories (:mod:`vqtam._trajectory_context`);
         ``context_scale_`` (None without context) and ``n_labels_`` read it.
@@ -224,20 +226,7 @@ random_state
             raise TypeError(
                 f"fit's second argument is y (ignored), got {y!r}: pass cyclic={y!r} by keyword"
             )
-        check_choice(self.preset, "preset", PRESETS)
-        data = TrainingSet.build(X, self.memory, cyclic, self.lag, self.preset)
-        table = ContextTable.fit(self.context, data.x_in, len(data.sequences))
-        self.vqtam_params_ = map_params(self.preset, self.params, len(data.x_in))
-        x_in = table.training_columns(data.x_in, data.sequence)
-        self.estimator_ = VQTAM(**self.vqtam_params_).fit(x_in, data.x_out)
-        self.context_table_ = table
-        self.lag_ = data.lag
-        self.n_history_ = _history_length(data.memory, data.lag)
-        self.n_dims_ = self.n_features_in_ = data.n_dims
-        self.cyclic_ = data.cyclic
-        self.start_histories_ = data.starts
-        self.training_sequences_ = data.training
-        problem = map_size_problem(self)
+        problem = fit_model(self, X, cyclic)
         if problem:
             warnings.warn(problem, MapSizeWarning, stacklevel=2)
         return self
@@ -316,9 +305,7 @@ random_state
         """
         check_fitted(self, "estimator_")
         h = check_histories(X, self.n_history_, self.n_dims_, type(self).__name__)
-        x = np.ascontiguousarray(h[:, ::-1, :][:, :: self.lag_].reshape(len(h), -1))
-        ctx = self._context(label)
-        x = np.hstack([x, np.tile(ctx, (len(x), 1))])
+        x = self.context_table_.inputs(h, self.lag_, label)
         return self.estimator_._predict_checked(x).reshape(len(h), self.n_dims_)
 
     def winner(self, history, label: int | None = None) -> int:
@@ -368,8 +355,10 @@ random_state
         """
         h = self._check_history(initial_history, "initial_history")
         fast = self.fast_path(label)
+        arrival = getattr(self, "arrival_", None)  # open: move on from a stall, keep in reach
+        predict = fast.predict if arrival is None else arrival.predictor(fast, self.estimator_)
         return rollout_delay_line(
-            fast.predict,
+            predict,
             self._input(h, label),
             self.n_dims_,
             n_steps,
@@ -423,16 +412,11 @@ random_state
         """A pickle holds what the .npz file holds; derived arrays are rebuilt on load."""
         if "estimator_" not in self.__dict__:
             return super().__getstate__()
-        meta, arrays = self._get_state()
-        return {"_vqtam_state": (meta, arrays), "_params": self.get_params(deep=False)}
+        return self.codec.pickled(self)
 
     def __setstate__(self, state: dict) -> None:
-        if "_vqtam_state" not in state:
+        if not self.codec.unpickle(self, state):
             super().__setstate__(state)
-            return
-        model = self._from_state(*state["_vqtam_state"])
-        self.__dict__.update(model.__dict__)
-        self.__dict__.update(state["_params"])  # random_state and arrays exactly as given
 
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()

@@ -1,0 +1,138 @@
+r"""How a rollout of an open trajectory arrives: the map's way on, and the region it knows.
+
+An open trajectory (``cyclic=False``) ends at a goal that the map holds
+(:func:`vqtam.memory.hold_goal`). Two things still kept a free-running rollout from getting
+there, and :class:`Arrival` is the cure of each, learned from the training pairs at ``fit``:
+
+**A fixed point away from the goal.** With the winner readout (eq. 10) a neuron i whose
+output, fed back, wins i again, :math:`i^* ([\mathbf{w}^{out}_i, \dots,
+\mathbf{w}^{out}_i]) = i`, holds the closed loop on w^out_i forever: the input vector no
+longer changes from one step to the next. That happens wherever the map quantises several
+successive states into one neuron (its quantisation error exceeds the spacing of the states).
+At the goal it is what is wanted; elsewhere it is a stall. The training sequences say where
+the movement goes from there: the *successor* of neuron i is the neuron that most often wins
+the first training pair after a run of pairs won by i (a transition count on the map, as in
+the temporal Kohonen map of Chappell & Taylor 1993, doi:10.1016/S0893-6080(05)80107-0). At
+a stall on a neuron that does not hold a goal, the rollout continues with the successor's
+output :math:`\mathbf{w}^{out}_{succ(i)}`: it moves on along the learned sequence.
+
+**Extrapolation out of the data.** The local linear outputs (LLM, KSOM) extrapolate from the
+winner, :math:`\mathbf{w}^{out}_i + \mathbf{A}_i (\mathbf{x} - \mathbf{w}^{in}_i)`; an input
+far outside the training inputs makes the correction as large as its distance, and a closed
+loop can run away without bound. The map's *reach* is the largest distance of a training
+input to its winner (eq. 6's metric): every input the map was taught lies within it. A
+rollout input farther from its winner than that reads the winner's own output (eq. 10), which
+lies among the training outputs, so the loop comes back into the region it knows.
+
+Both rules only act where the plain closed loop is wrong (a repeated input off the goal, an
+input out of reach); cyclic models do not use them, so the paper's eights are unchanged.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from .memory import delay_embed, history_length, hold_goal
+
+__all__ = ["Arrival"]
+
+
+def _successors(winners: np.ndarray, sequence: np.ndarray, weights_in: np.ndarray) -> np.ndarray:
+    """Per neuron, the neuron the training pairs most often move on to (itself if none).
+
+    Neurons that no training pair leaves (they win none, or only the end of sequences) take
+    the successor of the nearest neuron (in w^in) that is left; without any, themselves.
+    """
+    n = len(weights_in)
+    same_seq = sequence[1:] == sequence[:-1]
+    moves = same_seq & (winners[1:] != winners[:-1])
+    src, dst = winners[:-1][moves], winners[1:][moves]
+    counts = np.zeros((n, n), dtype=np.int64)
+    np.add.at(counts, (src, dst), 1)
+    left = counts.sum(axis=1) > 0
+    succ = np.where(left, counts.argmax(axis=1), np.arange(n))
+    if left.any() and not left.all():
+        known = np.flatnonzero(left)
+        d2 = ((weights_in[~left, None, :] - weights_in[None, known, :]) ** 2).sum(axis=2)
+        succ[~left] = succ[known[d2.argmin(axis=1)]]
+    return succ
+
+
+@dataclass(frozen=True)
+class Arrival:
+    """The successor of every neuron, the neurons that hold a goal, and the map's reach.
+
+    Attributes
+    ----------
+    successor : ndarray of int, shape (n_neurons,)
+        succ(i): where the training sequences go from neuron i.
+    goal : ndarray of bool, shape (n_neurons,)
+        Neurons that win a goal window (the final state held, ``hold_goal``).
+    reach : float
+        Largest distance of a training input to its winner, units of the states.
+    """
+
+    successor: np.ndarray
+    goal: np.ndarray
+    reach: float
+
+    @classmethod
+    def of(cls, model) -> Arrival | None:
+        """The rules of a fitted :class:`vqtam.TrajectoryModel`; None for a cyclic one."""
+        if model.cyclic_:
+            return None
+        return cls.fit(
+            model.estimator_,
+            model.context_table_,
+            model.training_sequences_,
+            model.memory,
+            model.lag_,
+        )
+
+    @classmethod
+    def fit(cls, estimator, table, sequences: list, memory: int, lag: int) -> Arrival:
+        """Learn the rules from the map and the open training ``sequences`` (as ``fit`` embeds
+        them: the goal held, the context label appended by ``table``)."""
+        n_history = history_length(memory, lag)
+        held = hold_goal(sequences, n_history)
+        x_in, _, seq, _ = delay_embed(held, memory, cyclic=False, return_index=True, lag=lag)
+        x_in = np.ascontiguousarray(table.training_columns(x_in, seq))
+        winners, d2 = estimator._winners(x_in)
+        winners = np.asarray(winners, dtype=np.int64)
+        successor = _successors(winners, np.asarray(seq), estimator.weights_in_)
+        goal = np.zeros(len(successor), dtype=bool)
+        goals = [np.tile(s[-1], memory) for s in sequences]
+        goal_in = np.ascontiguousarray(
+            table.training_columns(np.array(goals), np.arange(len(sequences)))
+        )
+        goal[np.asarray(estimator._winners(goal_in)[0], dtype=np.int64)] = True
+        return cls(successor, goal, float(np.sqrt(np.max(d2))))
+
+    def predictor(self, fast, estimator) -> Callable:
+        """``fast.predict`` with both rules, for :func:`vqtam.rollout.rollout_delay_line`.
+
+        Parameters
+        ----------
+        fast : vqtam.fastpath.FastPredictor
+            The compiled predictor of ``estimator`` (the map of the model).
+        estimator : vqtam.VQTAM
+            Its ``weights_out_`` (n_neurons, n_dims) are the prototypes read; the reach
+            applies to its local outputs (``output`` "llm" or "ksom"), which extrapolate.
+        """
+        weights_out = estimator.weights_out_
+        extrapolates = estimator.output not in (None, "winner")
+        n_dims = weights_out.shape[1]
+
+        def predict(x: np.ndarray) -> np.ndarray:
+            y = fast.predict(x)
+            i = fast.winner
+            if extrapolates and fast.distance > self.reach:
+                y = weights_out[i]
+            if not self.goal[i] and np.array_equal(y, x[:n_dims]):
+                y = weights_out[self.successor[i]]  # a stall off the goal: move on
+            return y
+
+        return predict

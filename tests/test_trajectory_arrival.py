@@ -1,0 +1,124 @@
+"""Open trajectories arrive (issue 18, item 5): stalls move on, extrapolation stays in reach.
+
+Behavioural: on generated open strokes learned by maps coarser than their data (fewer neurons
+than states, where the winner readout has fixed points away from the goal), every rollout of
+the winner output settles on the final state; on LASA the shapes where plain VQTAM stalled
+and where VQTAM-LLM diverged arrive. Units: tests on strokes are relative to the stroke's
+extent; LASA's are millimetres.
+"""
+
+import pickle
+import warnings
+
+import numpy as np
+import pytest
+
+from test_open_goal import CASES, open_shape, settled
+from vqtam import TrajectoryModel
+from vqtam._trajectory_arrival import Arrival, _successors
+from vqtam.io import load
+
+#: A map coarser than its 90 states: 30 neurons (3 states per neuron).
+COARSE = 30
+
+
+def _coarse_path(output: str, a: np.ndarray, seed: int, after: int = 60):
+    q = open_shape(a)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the MapSizeWarning is what this map is for
+        model = TrajectoryModel(output=output, n_neurons=COARSE, random_state=seed)
+        model.fit(q, cyclic=False)
+    return q, model, model.rollout(model.start_histories_[0], len(q) + after)
+
+
+@pytest.mark.parametrize("case", range(15))
+def test_a_coarse_winner_map_moves_on_from_a_stall_and_settles_on_the_goal(case):
+    # the old code stalled on every one of these 15 (final error > 100 % of the extent)
+    q, _, path = _coarse_path("winner", *CASES[case])
+    assert settled(path, q), np.linalg.norm(path[-1] - q[-1]) / np.ptp(q, axis=0).max()
+
+
+def test_the_stall_rule_only_acts_off_the_goal():
+    q, model, path = _coarse_path("winner", *CASES[0])
+    arrival = model.arrival_
+    goal_neuron = model.winner(np.repeat(q[-1:], model.n_history_, axis=0))
+    assert arrival.goal[goal_neuron]
+    assert not arrival.goal.all()
+    # at rest on the goal the rollout repeats the goal neuron's output: it holds
+    held = model.rollout(np.repeat(path[-1:], model.n_history_, axis=0), 10)
+    np.testing.assert_array_equal(held, np.repeat(path[-1:], 10, axis=0))
+
+
+def test_successors_follow_the_training_order():
+    # winners 0 0 1 1 2 | 3 3 4 in two sequences; no move crosses from one to the next
+    winners = np.array([0, 0, 1, 1, 2, 3, 3, 4])
+    seq = np.array([0, 0, 0, 0, 0, 1, 1, 1])
+    w_in = np.arange(6.0)[:, None]
+    succ = _successors(winners, seq, w_in)
+    # 0 -> 1 -> 2 and 3 -> 4; 2 and 4 end their sequences and 5 wins nothing: each takes the
+    # successor of its nearest neuron that is left (1 -> 2 for neuron 2, 3 -> 4 for 4 and 5)
+    np.testing.assert_array_equal(succ, [1, 2, 2, 4, 4, 4])
+
+
+class _Fake:
+    """A fast predictor returning a fixed output, winner and distance."""
+
+    def __init__(self, y, winner, distance):
+        self.y, self.winner, self.distance = np.asarray(y, float), winner, distance
+
+    def predict(self, x):
+        return self.y
+
+
+def test_an_input_out_of_reach_reads_the_winner_and_a_stall_reads_the_successor():
+    from types import SimpleNamespace
+
+    w_out = np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]])
+    local = SimpleNamespace(weights_out_=w_out, output="llm")
+    plain = SimpleNamespace(weights_out_=w_out, output="winner")
+    arrival = Arrival(np.array([1, 2, 2]), np.array([False, False, True]), reach=0.5)
+    far = arrival.predictor(_Fake([9.0, 9.0], 1, 0.6), local)
+    np.testing.assert_array_equal(far(np.array([5.0, 5.0, 5.0, 5.0])), w_out[1])
+    near = arrival.predictor(_Fake([9.0, 9.0], 1, 0.4), local)
+    np.testing.assert_array_equal(near(np.array([5.0, 5.0, 5.0, 5.0])), [9.0, 9.0])
+    stall = arrival.predictor(_Fake([0.0, 0.0], 0, 0.0), plain)
+    np.testing.assert_array_equal(stall(np.zeros(4)), w_out[1])  # moves on to neuron 1
+    goal = arrival.predictor(_Fake([2.0, 2.0], 2, 0.0), plain)
+    np.testing.assert_array_equal(goal(np.full(4, 2.0)), [2.0, 2.0])  # the goal holds
+
+
+def test_cyclic_models_have_no_arrival_rules():
+    t = np.linspace(0, 2 * np.pi, 30, endpoint=False)
+    q = np.column_stack([np.cos(t), np.sin(2 * t)])
+    model = TrajectoryModel(random_state=0, n_iter=20).fit(q, cyclic=True)
+    assert model.arrival_ is None
+
+
+def test_the_rules_survive_save_and_pickle(tmp_path):
+    q, model, path = _coarse_path("winner", *CASES[1])
+    model.save(tmp_path / "m.npz")
+    for again in (load(tmp_path / "m.npz"), pickle.loads(pickle.dumps(model))):
+        np.testing.assert_array_equal(again.arrival_.successor, model.arrival_.successor)
+        np.testing.assert_array_equal(again.rollout(again.start_histories_[0], len(path)), path)
+
+
+# ---------------------------------------------------------------------- LASA
+def _lasa_final_error(method: str, name: str) -> float:
+    from vqtam.lfd.bench import LfdProtocol, run_shape
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return float(run_shape(name, [method], LfdProtocol()).metrics[method]["final"])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["GShape", "Leaf_1", "NShape", "PShape", "Snake"])
+def test_plain_vqtam_no_longer_stalls_on_lasa(name):
+    # before: 19-35 mm from the target (a stall); measured now 0.5-2.3 mm (docs/lfd.md)
+    assert _lasa_final_error("vqtam", name) < 3.0
+
+
+@pytest.mark.slow
+def test_vqtam_llm_stays_within_reach_on_lshape():
+    # before: diverged (a final error of 5e14 mm); measured now 0.16 mm
+    assert _lasa_final_error("vqtam-llm", "LShape") < 1.0
