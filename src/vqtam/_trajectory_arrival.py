@@ -49,15 +49,24 @@ def _successors(winners: np.ndarray, sequence: np.ndarray, weights_in: np.ndarra
     n = len(weights_in)
     same_seq = sequence[1:] == sequence[:-1]
     moves = same_seq & (winners[1:] != winners[:-1])
-    src, dst = winners[:-1][moves], winners[1:][moves]
-    counts = np.zeros((n, n), dtype=np.int64)
-    np.add.at(counts, (src, dst), 1)
-    left = counts.sum(axis=1) > 0
-    succ = np.where(left, counts.argmax(axis=1), np.arange(n))
+    # transition counts as (source, destination) pairs: memory grows with the moves, not n^2
+    pairs, counts = np.unique(
+        winners[:-1][moves] * np.int64(n) + winners[1:][moves], return_counts=True
+    )
+    src, dst = pairs // n, pairs % n
+    order = np.lexsort((-counts, src))  # per source, the most frequent destination first
+    first = np.ones(len(order), dtype=bool)
+    first[1:] = src[order][1:] != src[order][:-1]
+    succ = np.arange(n)
+    succ[src[order][first]] = dst[order][first]
+    left = np.zeros(n, dtype=bool)
+    left[src] = True
     if left.any() and not left.all():
+        from scipy.spatial import cKDTree
+
         known = np.flatnonzero(left)
-        d2 = ((weights_in[~left, None, :] - weights_in[None, known, :]) ** 2).sum(axis=2)
-        succ[~left] = succ[known[d2.argmin(axis=1)]]
+        _, nearest = cKDTree(weights_in[known]).query(weights_in[~left])
+        succ[~left] = succ[known[nearest]]
     return succ
 
 
