@@ -7,7 +7,8 @@ Prints one table in CPU time (``time.process_time``, user + sys), the old call a
   :func:`vqtam.robot.paths.quintic.jtraj`, one 300-tick segment of 6 joints;
 - the 6 x 6 solve of the dynamic plant: ``np.linalg.solve`` against
   :func:`vqtam.robot.plants.small_solve.solve_small`;
-- the dynamic plant's 1 kHz step (3 recursive Newton-Euler calls and the solve), with each;
+- the dynamic plant's 1 kHz step on its Python path (``kernel=False``: 8 recursive Newton-Euler
+  calls and the solve), with each (the compiled move: ``bench_dynamic.py``);
 - the manifold projection's principal directions of 40 points in 96 dimensions:
   ``np.linalg.svd`` against :func:`vqtam.som.principal.principal_directions`;
 - the four eights: the toolbox's ``ikine_a`` against the shipped joints' checks
@@ -33,12 +34,13 @@ def _cpu(fn, repeat: int) -> float:
 
 def _step_us(solve) -> float:
     from vqtam.robot import DynamicPuma
-    from vqtam.robot import dynamic as dyn
+    from vqtam.robot.plants import rigid_body as dyn
 
     saved = dyn.solve_small
     dyn.solve_small = solve
     try:
         plant = DynamicPuma(payload_kg=2.0, settle_time=0.5)
+        plant.kernel = False  # the toolbox path, where the solve is a separate call
         q0 = plant.read().q
         plant.command(q0 + 0.01)
         t0 = time.process_time()

@@ -91,8 +91,8 @@ def test_an_unknown_kernel_group_names_the_valid_ones():
 
 @pytest.mark.slow
 def test_the_groups_compile_every_kernel_the_trials_use(tmp_path):
-    """With an empty numba cache, after the groups a kinematic trial and an E9 trial compile
-    nothing (they load every kernel from the cache the groups wrote), in a fresh process."""
+    """With an empty numba cache, after the groups a kinematic trial, an E9 trial and a
+    dynamic PUMA move compile nothing (they load every kernel from the cache the groups wrote), in a fresh process."""
     probe = textwrap.dedent(
         """
         from numba.core import event
@@ -112,6 +112,8 @@ def test_the_groups_compile_every_kernel_the_trials_use(tmp_path):
         s = StudySettings.tiny()
         kinematic_unit(s, 1, 0)
         run_trials(e9_recovery.study_tasks(s)[:1])
+        from vqtam.robot import DynamicPuma  # E6's plant: its move compiled by "llm"
+        DynamicPuma(settle_time=0.003).command(DynamicPuma().read().q + 0.01)
         print("COMPILED", sorted(set(names)))
         """
     )

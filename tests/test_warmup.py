@@ -48,6 +48,19 @@ def test_cli_verb_compiles_every_installed_step(capsys):
     assert err.startswith("vqtam: kernels ready for core")
 
 
+def test_the_dynamic_plants_move_is_a_warmup_step():
+    from numba.core import config
+
+    from vqtam.robot.plants import move_kernel
+
+    steps = {what: (extra, fn) for what, extra, fn in warmup.STEPS}
+    assert steps["dynamic plant"][0] == "robot"
+    pytest.importorskip("roboticstoolbox")
+    steps["dynamic plant"][1]()
+    if not config.DISABLE_JIT:  # compiled for the one signature the plant calls it with
+        assert len(move_kernel._move.signatures) == 1
+
+
 def test_private_entry_point_still_works(monkeypatch):
     import vqtam._warmup as private
 

@@ -9,7 +9,8 @@ inputs, for the kernels of every extra that is installed:
   neighbourhoods, the validated one-row predictor, the batch map (with its pruned pass) and the
   screened winner search;
 - ``robot``: the arm-skeleton kernels of the collision checks
-(:mod:`vqtam.robot.safety.collision`);
+  (:mod:`vqtam.robot.safety.collision`) and the dynamic plant's move
+  (:mod:`vqtam.robot.plants.move_kernel`: recursive Newton-Euler, controller and solve);
 - ``lfd``: the dynamic-time-warping distance of the LASA benchmark.
 
 The ``./run`` bootstrap calls ``vqtam warmup`` after installing; ``pip`` users run it once
@@ -92,6 +93,19 @@ def _collision() -> None:
     _sweep_dh(z, z + 0.1, 2, *dh, weights, kinds, pars, 0.01)
 
 
+def _dynamic() -> None:
+    from vqtam.robot.plants.move_kernel import simulate_move
+    from vqtam.robot.plants.rigid_body import perturbed_arm
+    from vqtam.robot.plants.rne_kernel import arm_table
+
+    table = arm_table(perturbed_arm("Puma560"))
+    n = table.links.shape[0]
+    z, ones = np.zeros((2, n)), np.ones(n)
+    for computed_torque in (True, False):  # one compilation: the flag is a value, not a type
+        state = (np.zeros(n), np.zeros(n), (z, z, z), np.zeros(n), np.zeros(n))
+        simulate_move(table, table, ones, ones, 1e-3, computed_torque, ones, *state, True)
+
+
 def _dtw() -> None:
     from vqtam.lfd.metrics import dtw_distance
 
@@ -105,6 +119,7 @@ STEPS: tuple[tuple[str, str | None, Callable[[], None]], ...] = (
     ("batch map", None, _batch),
     ("winner search", None, _search),
     ("collision checks", "robot", _collision),
+    ("dynamic plant", "robot", _dynamic),
     ("DTW distance", "lfd", _dtw),
 )
 

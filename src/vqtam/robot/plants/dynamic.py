@@ -17,6 +17,13 @@ order, so the run is the same on every machine) and integrated by semi-implicit 
 step ``dt`` (1 ms), which handles the Coulomb
 friction's discontinuity that makes the toolbox's variable-step ``fdyn`` crawl.
 
+A whole move (all its ticks) runs in one compiled call,
+:func:`vqtam.robot.plants.move_kernel.simulate_move`: the toolbox's C recursive Newton-Euler
+ported line by line to numba, with the controller, the solve and the integration, giving the
+bits of the tick-by-tick Python path through the toolbox's C (``kernel=False``,
+:func:`vqtam.robot.plants.rigid_body.toolbox_move`; tested) about ten times faster
+(``benchmarks/bench_dynamic.py``).
+
 A joint whose model has no rotor inertia (motor inertia times gear ratio squared is zero, as in
 the toolbox's UR and Panda models) gets ``armature`` kg m^2 of it in the arm and in the
 controller's model alike (a real joint always has one; without it the UR5's M(q) is singular).
@@ -49,6 +56,7 @@ import numpy as np
 from ..._validation import check_array, check_choice, check_real
 from .arm_check import check_dynamics
 from .arms import ArmUnavailableError, arm_name, joint_limits, nominal_pose, resolve_arm
+from .move_kernel import simulate_move
 from .plant import Measurement, PhysicsPlant, check_reference
 from .rigid_body import (  # perturbed_*: re-exported, their home before the split
     _add_armature,
@@ -56,8 +64,9 @@ from .rigid_body import (  # perturbed_*: re-exported, their home before the spl
     _InverseDynamics,
     perturbed_arm,
     perturbed_puma560,
+    toolbox_move,
 )
-from .small_solve import solve_small
+from .rne_kernel import arm_table
 from .time_scaling import resolve_torque_limits, stretched_ticks
 
 __all__ = ["CONTROLLERS", "DynamicArm", "DynamicPuma", "perturbed_arm", "perturbed_puma560"]
@@ -69,6 +78,12 @@ CONTROLLERS = {
     "computed_torque": "M0(q) (qdd_r + Kd e_d + Kp e) + C0 qd + g0 (nominal model)",
     "pd_gravity": "Kp e + Kd e_d + g0(q) (nominal gravity)",
 }
+
+
+def _jit_disabled() -> bool:
+    from numba.core import config
+
+    return bool(config.DISABLE_JIT)
 
 
 class DynamicArm(PhysicsPlant):
@@ -131,6 +146,11 @@ class DynamicArm(PhysicsPlant):
         With ``record=True``, the joint angles at every control step of each command.
     saturated_steps, n_steps : int
         Control ticks with a motor clipped at its torque limit, and all control ticks.
+    kernel : bool
+        Each move runs in one compiled kernel (:func:`vqtam.robot.plants.move_kernel.\
+simulate_move`, the default); False: tick by tick in Python through the toolbox's C ``rne``
+        (:func:`vqtam.robot.plants.rigid_body.toolbox_move`), the same bits several times slower,
+        and the path taken under ``NUMBA_DISABLE_JIT=1``, where it is the faster one.
     """
 
     def __init__(
@@ -208,6 +228,8 @@ class DynamicArm(PhysicsPlant):
         self._kp, self._kd = self._gains(gains)
         self._nominal_id = _InverseDynamics(self.nominal)
         self._arm_id = _InverseDynamics(self.arm)
+        self._tables = (arm_table(self.nominal), arm_table(self.arm))
+        self.kernel = not _jit_disabled()
         self.sim_time = 0.0
         self.wall_time = 0.0
         self.trace: list[np.ndarray] = []
@@ -337,44 +359,26 @@ class DynamicArm(PhysicsPlant):
         return qr, qdr, qddr
 
     def _simulate(self, ref: tuple[np.ndarray, ...]) -> None:
-        qr, qdr, qddr = ref
-        nominal, arm = self._nominal_id, self._arm_id
-        kp, kd, dt = self._kp, self._kd, self.dt
         q, qd = self._q.copy(), self._qd.copy()
-        zeros6 = np.zeros(self._n)
-        ct = self.controller == "computed_torque"
-        rec = np.empty((len(qr), self._n)) if self.record else None
-        solve = solve_small  # fixed order: np.linalg.solve's LAPACK differs by CPU
-        lim = self.torque_limits
         qd_peak, err_peak = self._peaks
-        sat = 0
-        with np.errstate(over="ignore", invalid="ignore"):
-            for k in range(len(qr)):
-                e = qr[k] - q
-                ed = qdr[k] - qd
-                if ct:
-                    tau = nominal.tau(q, qd, qddr[k] + kd * ed + kp * e)
-                else:
-                    tau = kp * e + kd * ed + nominal.tau(q, zeros6, zeros6)
-                if lim is not None and np.any(np.abs(tau) > lim):
-                    sat += 1
-                    tau = np.clip(tau, -lim, lim)
-                qdd = solve(arm.inertia(q), tau - arm.tau(q, qd, zeros6))
-                qd += dt * qdd
-                q += dt * qd
-                np.maximum(qd_peak, np.abs(qd), out=qd_peak)
-                np.maximum(err_peak, np.abs(qr[k] - q), out=err_peak)
-                if rec is not None:
-                    rec[k] = q
+        if self.kernel:
+            nominal, arm = self._tables
+            move = simulate_move
+        else:
+            nominal, arm = self._nominal_id, self._arm_id
+            move = toolbox_move
+        sat, rec = move(nominal, arm, self._kp, self._kd, self.dt,
+                        self.controller == "computed_torque", self.torque_limits, q, qd, ref,
+                        qd_peak, err_peak, self.record)  # fmt: skip
         self.saturated_steps += sat
-        self.n_steps += len(qr)
+        self.n_steps += len(ref[0])
         if not (np.all(np.isfinite(q)) and np.abs(qd).max() < _MAX_SPEED):
             raise FloatingPointError(
                 f"the dynamic simulation diverged (joint speed above {_MAX_SPEED:g} rad/s or "
                 "non-finite state); lower the gains or dt"
             )
         self._q, self._qd = q, qd
-        self.sim_time += len(qr) * dt
+        self.sim_time += len(ref[0]) * self.dt
         if rec is not None:
             self.trace.append(rec)
 

@@ -4,8 +4,9 @@ recursive Newton-Euler called without the public methods' per-call checks.
 :func:`perturbed_arm` copies an arm (by name or model) and changes it as the real arm differs
 from the controller's model: a payload at the tool, link masses and inertias off by a
 percentage, friction kept or removed, rotor inertia ("armature") for joints the model leaves
-without any. :class:`_InverseDynamics` is what :class:`vqtam.robot.DynamicArm` calls three
-times per 1 kHz step.
+without any. :class:`_InverseDynamics` is what :func:`toolbox_move`, the Python path of
+:class:`vqtam.robot.DynamicArm`, calls ``n + 2`` times per 1 kHz step (the compiled path,
+:mod:`vqtam.robot.plants.rne_kernel`, gives the same bits in one call per move).
 """
 
 from __future__ import annotations
@@ -15,8 +16,9 @@ from typing import Any
 import numpy as np
 
 from .arms import resolve_arm
+from .small_solve import solve_small
 
-__all__ = ["perturbed_arm", "perturbed_puma560"]
+__all__ = ["perturbed_arm", "perturbed_puma560", "toolbox_move"]
 
 
 def _fresh(robot: Any) -> Any:
@@ -160,3 +162,39 @@ class _InverseDynamics:
             self._ptr, self._rows, self._z66, self._eye6, self._zero3, self._base, self._fext
         )
         return np.asarray(tau).reshape(self.n, self.n)
+
+
+def toolbox_move(nominal, arm, kp, kd, dt, computed_torque, torque_limits, q, qd, ref, qd_peak,
+                 err_peak, record) -> tuple[int, np.ndarray | None]:  # fmt: skip
+    """One move of the dynamic plant tick by tick through the toolbox's C ``rne``.
+
+    The Python twin of :func:`vqtam.robot.plants.move_kernel.simulate_move` (same parameters,
+    same results bit for bit, ``nominal`` and ``arm`` being :class:`_InverseDynamics` here):
+    ``n + 2`` toolbox calls per tick (the controller's torque, M(q) row by row, the arm's bias
+    torque) and :func:`vqtam.robot.plants.small_solve.solve_small`.
+    """
+    qr, qdr, qddr = ref
+    n = len(q)
+    zeros = np.zeros(n)
+    rec = np.empty((len(qr), n)) if record else None
+    lim = torque_limits
+    sat = 0
+    with np.errstate(over="ignore", invalid="ignore"):
+        for k in range(len(qr)):
+            e = qr[k] - q
+            ed = qdr[k] - qd
+            if computed_torque:
+                tau = nominal.tau(q, qd, qddr[k] + kd * ed + kp * e)
+            else:
+                tau = kp * e + kd * ed + nominal.tau(q, zeros, zeros)
+            if lim is not None and np.any(np.abs(tau) > lim):
+                sat += 1
+                tau = np.clip(tau, -lim, lim)
+            qdd = solve_small(arm.inertia(q), tau - arm.tau(q, qd, zeros))
+            qd += dt * qdd
+            q += dt * qd
+            np.maximum(qd_peak, np.abs(qd), out=qd_peak)
+            np.maximum(err_peak, np.abs(qr[k] - q), out=err_peak)
+            if rec is not None:
+                rec[k] = q
+    return sat, rec

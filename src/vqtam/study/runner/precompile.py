@@ -12,7 +12,8 @@ and two closed-loop steps.
 ``"winner"``   the paper's VQTAM: online training (:func:`vqtam.som.kernels._online_train`
                and what it calls), the compiled winner fast path, the one-row predictor
                (E3's and E4's one-step readings); the look-up table and CTH
-``"llm"``      VQTAM with the local-linear output (E9): its training and its fast path
+``"llm"``      VQTAM with the local-linear output (E9): its training and its fast path; the
+               dynamic PUMA's move (:mod:`vqtam.robot.plants.rne_kernel`, E6)
 =============  ==============================================================================
 """
 
@@ -57,4 +58,9 @@ def compile_group(name: str) -> dict:
             reproduce(model, plant, np.asarray(model.start_histories_[0]), 2)
             if name == "winner" and method == "VQTAM":  # the one-row predictor (one-step)
                 one_step(model, eight, taught, order_tolerance(eight), 2)
+        if name == "llm":  # E6's plant: two ticks of the compiled move
+            from ...robot import DynamicPuma
+
+            arm = DynamicPuma(settle_time=0.002, q0=eight.joints[0])
+            arm.command(eight.joints[1])
     return {}
