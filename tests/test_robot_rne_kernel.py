@@ -153,3 +153,19 @@ def test_one_compiled_signature_whatever_the_inputs_flags():
                       np.zeros(6), (ref, ref, ref), np.zeros(6), np.zeros(6), False)  # fmt: skip
     if not config.DISABLE_JIT:
         assert len(move_kernel._move.signatures) == 1
+
+
+def test_plants_share_built_models_but_hand_out_their_own_copies():
+    from vqtam.robot import DynamicPuma
+
+    a, b = DynamicPuma(payload_kg=1.5), DynamicPuma(payload_kg=1.5)
+    assert a._arm_model is b._arm_model  # built once for the setting
+    assert DynamicPuma(payload_kg=1.0)._arm_model is not a._arm_model
+    mass = b.arm.links[2].m
+    a.arm.links[2].m = 99.0  # a's own copy: b and the shared model keep theirs
+    assert b.arm.links[2].m == mass == a._arm_model.links[2].m
+    assert a.arm.name == "perturbed Puma560" and a.nominal.name == "nominal Puma560"
+    q0 = a.read().q
+    a.command(q0 + 0.05)
+    b.command(q0 + 0.05)
+    np.testing.assert_array_equal(a.read().q, b.read().q)

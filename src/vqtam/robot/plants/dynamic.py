@@ -58,15 +58,13 @@ from .arm_check import check_dynamics
 from .arms import ArmUnavailableError, arm_name, joint_limits, nominal_pose, resolve_arm
 from .move_kernel import simulate_move
 from .plant import Measurement, PhysicsPlant, check_reference
-from .rigid_body import (  # perturbed_*: re-exported, their home before the split
-    _add_armature,
-    _fresh,
-    _InverseDynamics,
+from .rigid_body import (  # perturbed_*, _InverseDynamics: re-exported (their old home)
+    _InverseDynamics,  # noqa: F401
+    dynamic_models,
     perturbed_arm,
     perturbed_puma560,
     toolbox_move,
 )
-from .rne_kernel import arm_table
 from .time_scaling import resolve_torque_limits, stretched_ticks
 
 __all__ = ["CONTROLLERS", "DynamicArm", "DynamicPuma", "perturbed_arm", "perturbed_puma560"]
@@ -208,27 +206,22 @@ simulate_move`, the default); False: tick by tick in Python through the toolbox'
                 f"robot {self.robot_name!r}: the dynamic plant needs a toolbox DHRobot "
                 f"(recursive Newton-Euler), got a {type(model).__name__}"
             )
-        self.nominal = _add_armature(_fresh(robot), self.armature).nofriction(
-            coulomb=True, viscous=True
-        )
-        self.nominal.name = f"nominal {self.robot_name}"
-        self.arm = perturbed_arm(
+        self._nominal_model, self._arm_model, ids, self._tables = dynamic_models(
             robot,
+            self.armature,
             self.payload_kg,
             self.mass_error_pct,
             self.inertia_error_pct,
             self.friction,
             check_array(payload_position, "payload_position", ndim=1),
-            self.armature,
         )
+        self._nominal_id, self._arm_id = ids
+        self._copies: dict[str, Any] = {}
         self._set_arm(model, model.n, joint_limits(model))  # robot: the nominal parameters
         self._q = self.validate_setpoint(nominal_pose(model) if q0 is None else q0, "q0")
         self._qd = np.zeros(self._n)
         self._ref = self._q.copy()
         self._kp, self._kd = self._gains(gains)
-        self._nominal_id = _InverseDynamics(self.nominal)
-        self._arm_id = _InverseDynamics(self.arm)
-        self._tables = (arm_table(self.nominal), arm_table(self.arm))
         self.kernel = not _jit_disabled()
         self.sim_time = 0.0
         self.wall_time = 0.0
@@ -246,6 +239,31 @@ simulate_move`, the default); False: tick by tick in Python through the toolbox'
             f"inertia_error_pct={self.inertia_error_pct!r}, friction={self.friction!r}, "
             f"controller={self.controller!r}, settle_time={self.settle_time!r})"
         )
+
+    @property
+    def nominal(self) -> Any:
+        """The controller's model (toolbox DHRobot): nominal parameters, armature, no friction.
+
+        This plant's own copy, made at first access; changing it does not change the
+        simulation (which uses the parameters it was built with)."""
+        return self._copy("nominal", self._nominal_model)
+
+    @property
+    def arm(self) -> Any:
+        """The simulated arm (toolbox DHRobot, :func:`perturbed_arm`): this plant's own copy,
+        as :attr:`nominal`."""
+        return self._copy("arm", self._arm_model)
+
+    def _copy(self, which: str, model: Any) -> Any:
+        if which not in self._copies:
+            import copy
+
+            self._copies[which] = fresh = copy.deepcopy(model)
+            tag = getattr(model, "_vqtam_arm", None)
+            if tag:
+                fresh._vqtam_arm = tag
+            fresh.name = model.name
+        return self._copies[which]
 
     # ------------------------------------------------------------------ Plant
     def command(self, setpoint) -> None:
@@ -337,7 +355,7 @@ simulate_move`, the default); False: tick by tick in Python through the toolbox'
             return kp.copy(), kd.copy()
         kp, kd = np.full(self._n, w * w), np.full(self._n, 2.0 * z * w)
         if self.controller == "pd_gravity":
-            m_diag = np.diag(self.nominal.inertia(self._q))
+            m_diag = np.diag(self._nominal_model.inertia(self._q))
             kp, kd = kp * m_diag, kd * m_diag
         return kp, kd
 

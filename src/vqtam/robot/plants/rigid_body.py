@@ -18,7 +18,7 @@ import numpy as np
 from .arms import resolve_arm
 from .small_solve import solve_small
 
-__all__ = ["perturbed_arm", "perturbed_puma560", "toolbox_move"]
+__all__ = ["dynamic_models", "perturbed_arm", "perturbed_puma560", "toolbox_move"]
 
 
 def _fresh(robot: Any) -> Any:
@@ -162,6 +162,70 @@ class _InverseDynamics:
             self._ptr, self._rows, self._z66, self._eye6, self._zero3, self._base, self._fext
         )
         return np.asarray(tau).reshape(self.n, self.n)
+
+
+_MODELS: dict = {}  # (thread, arm name, parameters) -> the built models: dynamic_models
+_MODELS_MAX = 64
+
+
+def _build_models(robot: Any, armature, payload_kg, mass_pct, inertia_pct, friction, position):
+    from .arms import arm_name
+    from .rne_kernel import arm_table
+
+    nominal = _add_armature(_fresh(robot), armature).nofriction(coulomb=True, viscous=True)
+    nominal.name = f"nominal {arm_name(resolve_arm(robot))}"
+    arm = perturbed_arm(robot, payload_kg, mass_pct, inertia_pct, friction, position, armature)
+    ids = (_InverseDynamics(nominal), _InverseDynamics(arm))
+    return nominal, arm, ids, (arm_table(nominal), arm_table(arm))
+
+
+def dynamic_models(
+    robot: Any,
+    armature: float,
+    payload_kg: float,
+    mass_error_pct: float,
+    inertia_error_pct: float,
+    friction: bool,
+    payload_position,
+) -> tuple:
+    """The dynamic plant's controller model and changed arm, once per thread and setting.
+
+    Building them (the toolbox's deep copies of the links, ``nofriction``, the C copies and
+    their checks) costs about 20 times a 300-tick move; the study builds the same few arms
+    thousands of times. For a named arm the models are kept (at most 64 settings, per thread:
+    the toolbox's C ``rne`` writes into its model, so threads never share one); a model given
+    as an object is built afresh, as before.
+
+    Parameters
+    ----------
+    robot : str or roboticstoolbox DHRobot
+    armature, payload_kg, mass_error_pct, inertia_error_pct, friction, payload_position
+        As for :func:`perturbed_arm` (the nominal model gets only the armature, no friction).
+
+    Returns
+    -------
+    nominal, arm : roboticstoolbox DHRobot
+        Shared: read them, never change them (:class:`vqtam.robot.DynamicArm` hands out
+        copies).
+    ids : (_InverseDynamics, _InverseDynamics)
+        Their fast ``rne`` calls.
+    tables : (ArmTable, ArmTable)
+        Their parameters for :mod:`vqtam.robot.plants.rne_kernel`.
+    """
+    import threading
+
+    position = tuple(float(v) for v in np.asarray(payload_position, dtype=float).ravel())
+    args = (float(armature), float(payload_kg), float(mass_error_pct),
+            float(inertia_error_pct), bool(friction), position)  # fmt: skip
+    if not isinstance(robot, str):
+        return _build_models(robot, *args)
+    key = (threading.get_ident(), robot.lower(), args)
+    hit = _MODELS.get(key)
+    if hit is None:
+        if len(_MODELS) >= _MODELS_MAX:
+            _MODELS.pop(next(iter(_MODELS)))
+        hit = _MODELS[key] = _build_models(robot, *args)
+    return hit
 
 
 def toolbox_move(nominal, arm, kp, kd, dt, computed_torque, torque_limits, q, qd, ref, qd_peak,
