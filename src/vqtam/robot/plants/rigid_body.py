@@ -4,8 +4,9 @@ recursive Newton-Euler called without the public methods' per-call checks.
 :func:`perturbed_arm` copies an arm (by name or model) and changes it as the real arm differs
 from the controller's model: a payload at the tool, link masses and inertias off by a
 percentage, friction kept or removed, rotor inertia ("armature") for joints the model leaves
-without any. :class:`_InverseDynamics` is what :class:`vqtam.robot.DynamicArm` calls three
-times per 1 kHz step.
+without any. :class:`_InverseDynamics` is what :func:`toolbox_move`, the Python path of
+:class:`vqtam.robot.DynamicArm`, calls ``n + 2`` times per 1 kHz step (the compiled path,
+:mod:`vqtam.robot.plants.rne_kernel`, gives the same bits in one call per move).
 """
 
 from __future__ import annotations
@@ -15,8 +16,9 @@ from typing import Any
 import numpy as np
 
 from .arms import resolve_arm
+from .small_solve import solve_small
 
-__all__ = ["perturbed_arm", "perturbed_puma560"]
+__all__ = ["dynamic_models", "perturbed_arm", "perturbed_puma560", "toolbox_move"]
 
 
 def _fresh(robot: Any) -> Any:
@@ -160,3 +162,103 @@ class _InverseDynamics:
             self._ptr, self._rows, self._z66, self._eye6, self._zero3, self._base, self._fext
         )
         return np.asarray(tau).reshape(self.n, self.n)
+
+
+_MODELS: dict = {}  # (thread, arm name, parameters) -> the built models: dynamic_models
+_MODELS_MAX = 64
+
+
+def _build_models(robot: Any, armature, payload_kg, mass_pct, inertia_pct, friction, position):
+    from .arms import arm_name
+    from .rne_kernel import arm_table
+
+    nominal = _add_armature(_fresh(robot), armature).nofriction(coulomb=True, viscous=True)
+    nominal.name = f"nominal {arm_name(resolve_arm(robot))}"
+    arm = perturbed_arm(robot, payload_kg, mass_pct, inertia_pct, friction, position, armature)
+    ids = (_InverseDynamics(nominal), _InverseDynamics(arm))
+    return nominal, arm, ids, (arm_table(nominal), arm_table(arm))
+
+
+def dynamic_models(
+    robot: Any,
+    armature: float,
+    payload_kg: float,
+    mass_error_pct: float,
+    inertia_error_pct: float,
+    friction: bool,
+    payload_position,
+) -> tuple:
+    """The dynamic plant's controller model and changed arm, once per thread and setting.
+
+    Building them (the toolbox's deep copies of the links, ``nofriction``, the C copies and
+    their checks) costs about 20 times a 300-tick move; the study builds the same few arms
+    thousands of times. For a named arm the models are kept (at most 64 settings, per thread:
+    the toolbox's C ``rne`` writes into its model, so threads never share one); a model given
+    as an object is built afresh, as before.
+
+    Parameters
+    ----------
+    robot : str or roboticstoolbox DHRobot
+    armature, payload_kg, mass_error_pct, inertia_error_pct, friction, payload_position
+        As for :func:`perturbed_arm` (the nominal model gets only the armature, no friction).
+
+    Returns
+    -------
+    nominal, arm : roboticstoolbox DHRobot
+        Shared: read them, never change them (:class:`vqtam.robot.DynamicArm` hands out
+        copies).
+    ids : (_InverseDynamics, _InverseDynamics)
+        Their fast ``rne`` calls.
+    tables : (ArmTable, ArmTable)
+        Their parameters for :mod:`vqtam.robot.plants.rne_kernel`.
+    """
+    import threading
+
+    position = tuple(float(v) for v in np.asarray(payload_position, dtype=float).ravel())
+    args = (float(armature), float(payload_kg), float(mass_error_pct),
+            float(inertia_error_pct), bool(friction), position)  # fmt: skip
+    if not isinstance(robot, str):
+        return _build_models(robot, *args)
+    key = (threading.get_ident(), robot.lower(), args)
+    hit = _MODELS.get(key)
+    if hit is None:
+        if len(_MODELS) >= _MODELS_MAX:
+            _MODELS.pop(next(iter(_MODELS)))
+        hit = _MODELS[key] = _build_models(robot, *args)
+    return hit
+
+
+def toolbox_move(nominal, arm, kp, kd, dt, computed_torque, torque_limits, q, qd, ref, qd_peak,
+                 err_peak, record) -> tuple[int, np.ndarray | None]:  # fmt: skip
+    """One move of the dynamic plant tick by tick through the toolbox's C ``rne``.
+
+    The Python twin of :func:`vqtam.robot.plants.move_kernel.simulate_move` (same parameters,
+    same results bit for bit, ``nominal`` and ``arm`` being :class:`_InverseDynamics` here):
+    ``n + 2`` toolbox calls per tick (the controller's torque, M(q) row by row, the arm's bias
+    torque) and :func:`vqtam.robot.plants.small_solve.solve_small`.
+    """
+    qr, qdr, qddr = ref
+    n = len(q)
+    zeros = np.zeros(n)
+    rec = np.empty((len(qr), n)) if record else None
+    lim = torque_limits
+    sat = 0
+    with np.errstate(over="ignore", invalid="ignore"):
+        for k in range(len(qr)):
+            e = qr[k] - q
+            ed = qdr[k] - qd
+            if computed_torque:
+                tau = nominal.tau(q, qd, qddr[k] + kd * ed + kp * e)
+            else:
+                tau = kp * e + kd * ed + nominal.tau(q, zeros, zeros)
+            if lim is not None and np.any(np.abs(tau) > lim):
+                sat += 1
+                tau = np.clip(tau, -lim, lim)
+            qdd = solve_small(arm.inertia(q), tau - arm.tau(q, qd, zeros))
+            qd += dt * qdd
+            q += dt * qd
+            np.maximum(qd_peak, np.abs(qd), out=qd_peak)
+            np.maximum(err_peak, np.abs(qr[k] - q), out=err_peak)
+            if rec is not None:
+                rec[k] = q
+    return sat, rec
