@@ -38,8 +38,10 @@ every point is within :math:`\delta / 4` of a checked position, the pair within
 closer than the self spacing at a checked configuration, which is the margin the pairs are
 judged with (a point check judges them at contact).
 
-Standard- and modified-DH arms run the whole sweep in one compiled call
-(:mod:`vqtam.robot.safety.capsule_kernels`); other toolbox models get their frames from
+Standard- and modified-DH arms run the whole sweep in one compiled call of seven arguments
+(:func:`~vqtam.robot.safety.tick_kernel.sweep_tick`, on the model packed once, with bounding
+balls before exact distances and the last answer kept; the distances are those of
+:mod:`vqtam.robot.safety.capsule_kernels`); other toolbox models get their frames from
 ``fkine_all`` per configuration (the same answers, slower).
 """
 
@@ -53,7 +55,9 @@ import numpy as np
 
 from ..plants.arm_geometry import ArmGeometry, arm_geometry
 from ..plants.obstacles import Floor, Obstacle
+from .capsule_kernels import check_frames, frames_dh
 from .collision import _KINDS, _MAX_SWEEP, ArmSkeleton, Hit
+from .tick_kernel import new_state, pack_model, sweep_tick
 
 __all__ = ["ArmCollision", "collision_model", "segment_clear"]
 
@@ -104,8 +108,6 @@ class ArmCollision:
         self_collision: bool = True,
         geometry: ArmGeometry | None = None,
     ) -> None:
-        from .capsule_kernels import frames_dh
-
         self.robot = robot
         self.geometry = g = arm_geometry(robot) if geometry is None else geometry
         self.obstacles = tuple(obstacles)
@@ -130,7 +132,6 @@ class ArmCollision:
         self.reach = g.reach(robot)
         self._dh = _dh(robot)
         self._caps = np.ascontiguousarray(np.column_stack([g.p0, g.p1, g.radius]))
-        self._obs = np.ascontiguousarray(np.column_stack([self.kinds, self.pars]))
         self.compiled = False
         if self._dh is not None:
             q = np.random.default_rng(1).uniform(-1, 1, int(robot.n))
@@ -138,14 +139,12 @@ class ArmCollision:
             frames_dh(q, *self._dh, mine)
             theirs = np.asarray(robot.fkine_all(q).A, dtype=float)
             self.compiled = bool(np.allclose(mine, theirs, rtol=0, atol=1e-9))
-            a, d, ca, sa, offset, mdh, base = self._dh
-            self._packed = (np.ascontiguousarray([a, d, ca, sa, offset]), mdh, base)
+            self._fdat, self._idat = pack_model(self, _MAX_SWEEP)
+            self._state = new_state(int(robot.n), g.n_capsules)
 
     def frames(self, q: np.ndarray) -> np.ndarray:
         """The frames of ``q`` (n + 1, 4, 4): the base, then every link."""
         if self.compiled:
-            from .capsule_kernels import frames_dh
-
             out = np.empty((len(q) + 1, 4, 4))
             frames_dh(np.asarray(q, dtype=float), *self._dh, out)
             return out
@@ -184,18 +183,18 @@ class ArmCollision:
 
         ``q_a`` None or ``spacing`` None: only ``q_b`` is checked.
         """
-        from .capsule_kernels import check_frames, sweep_packed
-
         q_b = np.asarray(q_b, dtype=float)
-        g = self.geometry
-        if self.compiled:  # the 1 kHz path: one call, the count inside
+        if self.compiled:  # the 1 kHz path: one call of few arguments, the count inside
             swept = q_a is not None and spacing is not None
             q_a = q_b if q_a is None else np.asarray(q_a, dtype=float)
-            n, i, what, idx, cap, dist = sweep_packed(
-                q_a, q_b, spacing or 1.0, self.reach, _MAX_SWEEP, *self._packed, self._caps,
-                g.frame, self._obs, self.mask, self.pairs, self.clearance, swept,
-            )  # fmt: skip
-            return None if i < 0 else self._hit(q_a, q_b, n, i, what, idx, cap, dist)
+            st = self._state
+            if sweep_tick(q_a, q_b, spacing or 1.0, swept, self._fdat, self._idat, st) < 0:
+                return None
+            h = 2 * len(q_b) + 3
+            n, i, what, idx, cap = (int(v) for v in st[h : h + 5])
+            q_a = q_a if swept else q_b
+            return self._hit(q_a, q_b, n, i, what, idx, cap, float(st[h + 5]))
+        g = self.geometry
         if q_a is None or spacing is None:
             q_a, n, margin = q_b, 1, 0.0
         else:

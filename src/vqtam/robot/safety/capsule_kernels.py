@@ -80,9 +80,10 @@ def _world(frames, cap_frame, p0, p1, w0, w1):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def _point_segment(px, py, pz, a, b):  # pragma: no cover - compiled
-    ux, uy, uz = b[0] - a[0], b[1] - a[1], b[2] - a[2]
-    vx, vy, vz = px - a[0], py - a[1], pz - a[2]
+def point_segment(px, py, pz, ax, ay, az, bx, by, bz):  # pragma: no cover - compiled
+    """Distance of point p to segment a-b, on scalars (the one implementation)."""
+    ux, uy, uz = bx - ax, by - ay, bz - az
+    vx, vy, vz = px - ax, py - ay, pz - az
     uu = ux * ux + uy * uy + uz * uz
     t = 0.0 if uu <= 0.0 else (vx * ux + vy * uy + vz * uz) / uu
     t = min(1.0, max(0.0, t))
@@ -91,13 +92,21 @@ def _point_segment(px, py, pz, a, b):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def _box_sdf(x, y, z, par):  # pragma: no cover - compiled
+def _point_segment(px, py, pz, a, b):  # pragma: no cover - compiled
+    return point_segment(px, py, pz, a[0], a[1], a[2], b[0], b[1], b[2])
+
+
+@njit(cache=True, nogil=True)
+def box_sdf(x, y, z, l0, l1, l2, u0, u1, u2):  # pragma: no cover - compiled
+    """Signed distance of point (x, y, z) to the box [l, u], on scalars."""
     ox = 0.0
     m = -1e300
     for i in range(3):
         v = x if i == 0 else (y if i == 1 else z)
-        c = 0.5 * (par[i] + par[i + 3])
-        h = 0.5 * (par[i + 3] - par[i])
+        lo = l0 if i == 0 else (l1 if i == 1 else l2)
+        up = u0 if i == 0 else (u1 if i == 1 else u2)
+        c = 0.5 * (lo + up)
+        h = 0.5 * (up - lo)
         e = abs(v - c) - h
         if e > 0.0:
             ox += e * e
@@ -107,24 +116,36 @@ def _box_sdf(x, y, z, par):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def _segment_box(a, b, par):  # pragma: no cover - compiled
+def _box_sdf(x, y, z, par):  # pragma: no cover - compiled
+    return box_sdf(x, y, z, par[0], par[1], par[2], par[3], par[4], par[5])
+
+
+@njit(cache=True, nogil=True)
+def segment_box(ax, ay, az, bx, by, bz, l0, l1, l2, u0, u1, u2):  # pragma: no cover - compiled
     """A lower bound (within ``_BOX_TOL``) of the box's signed distance along segment a-b."""
-    ux, uy, uz = b[0] - a[0], b[1] - a[1], b[2] - a[2]
+    ux, uy, uz = bx - ax, by - ay, bz - az
     length = math.sqrt(ux * ux + uy * uy + uz * uz)
     lo, hi = 0.0, 1.0
     g = 0.5 * (math.sqrt(5.0) - 1.0)
     while length * (hi - lo) * 0.5 > _BOX_TOL:
         t1 = hi - g * (hi - lo)
         t2 = lo + g * (hi - lo)
-        f1 = _box_sdf(a[0] + t1 * ux, a[1] + t1 * uy, a[2] + t1 * uz, par)
-        f2 = _box_sdf(a[0] + t2 * ux, a[1] + t2 * uy, a[2] + t2 * uz, par)
+        f1 = box_sdf(ax + t1 * ux, ay + t1 * uy, az + t1 * uz, l0, l1, l2, u0, u1, u2)
+        f2 = box_sdf(ax + t2 * ux, ay + t2 * uy, az + t2 * uz, l0, l1, l2, u0, u1, u2)
         if f1 <= f2:
             hi = t2
         else:
             lo = t1
     t = 0.5 * (lo + hi)
-    f = _box_sdf(a[0] + t * ux, a[1] + t * uy, a[2] + t * uz, par)
+    f = box_sdf(ax + t * ux, ay + t * uy, az + t * uz, l0, l1, l2, u0, u1, u2)
     return f - length * (hi - lo) * 0.5
+
+
+@njit(cache=True, nogil=True)
+def _segment_box(a, b, par):  # pragma: no cover - compiled
+    return segment_box(
+        a[0], a[1], a[2], b[0], b[1], b[2], par[0], par[1], par[2], par[3], par[4], par[5]
+    )
 
 
 @njit(cache=True, nogil=True)
@@ -140,9 +161,19 @@ def capsule_distance(kind, par, a, b, r):  # pragma: no cover - compiled
 @njit(cache=True, nogil=True)
 def segment_distance(p1, q1, p2, q2):  # pragma: no cover - compiled
     """Distance between segments p1-q1 and p2-q2 (Ericson 2005, ClosestPtSegmentSegment)."""
-    d1x, d1y, d1z = q1[0] - p1[0], q1[1] - p1[1], q1[2] - p1[2]
-    d2x, d2y, d2z = q2[0] - p2[0], q2[1] - p2[1], q2[2] - p2[2]
-    rx, ry, rz = p1[0] - p2[0], p1[1] - p2[1], p1[2] - p2[2]
+    return segment_segment(
+        p1[0], p1[1], p1[2], q1[0], q1[1], q1[2], p2[0], p2[1], p2[2], q2[0], q2[1], q2[2]
+    )
+
+
+@njit(cache=True, nogil=True)
+def segment_segment(
+    p1x, p1y, p1z, q1x, q1y, q1z, p2x, p2y, p2z, q2x, q2y, q2z
+):  # pragma: no cover - compiled
+    """:func:`segment_distance` on scalars (the one implementation)."""
+    d1x, d1y, d1z = q1x - p1x, q1y - p1y, q1z - p1z
+    d2x, d2y, d2z = q2x - p2x, q2y - p2y, q2z - p2z
+    rx, ry, rz = p1x - p2x, p1y - p2y, p1z - p2z
     a = d1x * d1x + d1y * d1y + d1z * d1z
     e = d2x * d2x + d2y * d2y + d2z * d2z
     f = d2x * rx + d2y * ry + d2z * rz

@@ -1,9 +1,15 @@
-"""The supervisor's rules on the measured motion: speed, tracking, frozen and echoed readings.
+"""The supervisor's rules after a measurement is read: validity, freshness, the measured motion.
 
-These rules judge a reading that is already a valid measurement (:func:`~vqtam.robot.safety.rules.
-parse_reading`, inside the joint limits, fresh) by how the arm moved since the last accepted
-one. They keep state across readings, so they are methods of the supervisor (a mixin of
-:class:`~vqtam.robot.Supervisor`); the thresholds are described in its module docstring.
+:meth:`MotionRules.check_measurement` runs, in order: ``feedback_timeout``,
+``invalid_measurement``, ``stale_measurement``, ``joint_limit``, the rules on the measured
+motion below, and the swept ``collision`` rule along the measured motion (the last two shared
+with the setpoint rules, :mod:`vqtam.robot.safety.setpoint_rules`).
+
+The rules on the measured motion judge a reading that is already a valid measurement
+(:func:`~vqtam.robot.safety.rules.parse_reading`, inside the joint limits, fresh) by how the
+arm moved since the last accepted one. They keep state across readings, so they are methods
+of the supervisor (a mixin of :class:`~vqtam.robot.Supervisor`); the thresholds are described
+in its module docstring.
 
 ``speed``
     measured joint speeds (``qd`` and the peak of every control tick since the command,
@@ -23,17 +29,71 @@ one. They keep state across readings, so they are methods of the supervisor (a m
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 
-from .rules import Stop, _deg, speed_stop
+from .rules import Stop, _deg, parse_reading, speed_stop
 
 __all__ = ["MotionRules"]
 
 
 class MotionRules:
-    """Mixin of :class:`~vqtam.robot.Supervisor`: the rules on the measured motion."""
+    """Mixin of :class:`~vqtam.robot.Supervisor`: the rules after a measurement is read."""
+
+    def check_measurement(self, measurement: Any, elapsed: float = 0.0) -> Stop | None:
+        """Rules on a measurement read in ``elapsed`` wall seconds; None if it is accepted."""
+        if measurement is None:
+            return Stop(
+                "feedback_timeout",
+                "the plant returned no measurement"
+                + (f" within {self.timeout:g} s" if self.timeout is not None else ""),
+            )
+        if self.timeout is not None and elapsed > self.timeout:
+            return Stop(
+                "feedback_timeout",
+                f"the measurement took {elapsed:.3f} s, above the timeout {self.timeout:g} s",
+            )
+        q, problem = parse_reading(measurement, self.n_joints_)
+        if problem is not None:
+            return Stop("invalid_measurement", problem)
+        ts = measurement.timestamp
+        try:
+            ts = float(ts)
+        except (TypeError, ValueError):
+            ts = float("nan")
+        if not math.isfinite(ts):
+            return Stop(
+                "invalid_measurement", f"the measurement has timestamp {measurement.timestamp!r}"
+            )
+        if (
+            self.check_timestamps
+            and self._last_timestamp is not None
+            and ts <= self._last_timestamp
+        ):
+            return Stop(
+                "stale_measurement",
+                f"measurement timestamp {ts:.6f} s is not newer than the previous "
+                f"{self._last_timestamp:.6f} s (feedback interrupted)",
+            )
+        stop = self._limits(q, "measured")
+        if stop is not None:
+            return stop
+        stop = self._measured_motion(q, measurement, ts)
+        if stop is not None:
+            return stop
+        stop = self.collision(q, "measured arm", self._last_q)
+        if stop is not None:
+            return stop
+        self._accept(q, ts)
+        return None
+
+    def _accept(self, q: np.ndarray, ts: float) -> None:
+        if self._last_q is None:
+            self._frozen_ref = self._last_setpoint.copy()
+        self._last_q = q
+        self._last_timestamp = ts
 
     def _measured_motion(self, q: np.ndarray, m: Any, ts: float) -> Stop | None:
         """Speed, tracking, echo and frozen-measurement rules on an otherwise valid reading."""
@@ -41,7 +101,7 @@ class MotionRules:
         if stop is not None:
             return stop
         err = np.abs(q - self._last_setpoint)
-        worst = int(np.argmax(err))
+        worst = int(err.argmax())
         self.max_tracking_error_seen_ = max(self.max_tracking_error_seen_, float(err[worst]))
         ticks = getattr(m, "error_peak", None)
         if ticks is not None:
@@ -101,6 +161,10 @@ class MotionRules:
         if self.frozen_readings is None or self._last_q is None:
             return None
         still = np.abs(q - self._last_q) <= self.frozen_tol
+        if not still.any():  # every joint changed: the counts restart, nothing is frozen
+            self._frozen_count = np.zeros(self.n_joints_, dtype=int)
+            self._frozen_ref = self._last_setpoint.copy()
+            return None
         count = np.where(still, self._frozen_count + 1, 0)
         ref = np.where(still, self._frozen_ref, self._last_setpoint)
         moved = np.abs(self._last_setpoint - ref)

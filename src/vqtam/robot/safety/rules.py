@@ -85,7 +85,7 @@ def parse_reading(m: Any, n_joints: int) -> tuple[np.ndarray | None, str | None]
             arr = arr.astype(float)
         except (TypeError, ValueError) as exc:
             return None, f"{what} is {describe(raw)}, not numbers ({exc})"
-        if arr.shape != (n_joints,) or not np.all(np.isfinite(arr)):
+        if arr.shape != (n_joints,) or not np.isfinite(arr).all():
             return None, (
                 f"the plant measured {name} = {np.array2string(arr, precision=4)} instead "
                 f"of {n_joints} finite joint values"

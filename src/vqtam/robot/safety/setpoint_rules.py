@@ -8,8 +8,11 @@ supervisor's module docstring.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
+from .arm_collision import collision_model
 from .rules import Stop, _deg, speed_stop
 
 __all__ = ["SPEED_POLICIES", "SetpointRules"]
@@ -34,7 +37,10 @@ class SetpointRules:
         if self.qlim_ is None:
             return None
         lo, hi = self.qlim_
-        bad = np.flatnonzero((q < lo) | (q > hi))
+        out = (q < lo) | (q > hi)
+        if not out.any():
+            return None
+        bad = np.flatnonzero(out)
         if not bad.size:
             return None
         j = bad[0]
@@ -61,6 +67,21 @@ class SetpointRules:
             self.speed_policy_ = "stop"  # a plant that cannot stretch its motions
         plan = getattr(plant, "planned_peak_speed", None)
         self._plan = plan if callable(plan) and cap is not None else None
+
+    def _collision_model(self, wants_self: bool) -> Any:
+        """The run's collision model
+        (:func:`~vqtam.robot.safety.arm_collision.collision_model`)."""
+        if self.robot_ is None or not (self.obstacles or wants_self):
+            return None
+        model, self.collision_model_ = collision_model(
+            self.robot_,
+            self.obstacles,
+            self.link_radius,
+            self.geometry,
+            self.self_collision,
+            self.samples_per_link,
+        )
+        return model
 
     def collision(
         self, q: np.ndarray, what: str = "configuration", q_from: np.ndarray | None = None
@@ -100,7 +121,7 @@ class SetpointRules:
         """
         sp = np.asarray(setpoint, dtype=float)
         self._n_checked = getattr(self, "_n_checked", 0) + 1
-        if sp.shape != (self.n_joints_,) or not np.all(np.isfinite(sp)):
+        if sp.shape != (self.n_joints_,) or not np.isfinite(sp).all():
             return Stop(
                 "invalid_setpoint",
                 f"the model produced {np.array2string(sp, precision=4)} instead of "

@@ -24,7 +24,8 @@ around every command (the loop, :mod:`vqtam.robot.loop.watchdog`)
     ``command_timeout`` (a driver's ``command``/``track`` did not return within
     ``command_timeout``).
 
-The rules on the measured motion live in :mod:`vqtam.robot.safety.motion_rules`, the resolution of
+The rules on a setpoint live in :mod:`vqtam.robot.safety.setpoint_rules`, those on a measurement
+in :mod:`vqtam.robot.safety.motion_rules`, the resolution of
 ``"auto"`` thresholds in :mod:`vqtam.robot.safety.thresholds`.
 
 A rejected setpoint is never sent; the loop then holds the last safe setpoint (the one whose
@@ -87,9 +88,8 @@ import numpy as np
 
 from ..._validation import check_choice, check_int, check_real
 from ..plants.obstacles import Obstacle, parse_obstacle
-from .arm_collision import collision_model
 from .motion_rules import MotionRules
-from .rules import STOP_REASONS, Stop, parse_reading, resolve_speed
+from .rules import STOP_REASONS, Stop, resolve_speed
 from .setpoint_rules import SPEED_POLICIES, SetpointRules
 from .thresholds import check_positive, check_qlim, resolve_echo, resolve_novelty, resolve_step
 
@@ -315,8 +315,8 @@ class Supervisor(SetpointRules, MotionRules):
         )
 
     # ------------------------------------------------------------------ per run
-    # the rules: check_setpoint, collision (vqtam.robot.safety.setpoint_rules); the measured motion
-    # (vqtam.robot.safety.motion_rules); check_measurement below
+    # the rules: check_setpoint, collision (vqtam.robot.safety.setpoint_rules);
+    # check_measurement and the measured motion (vqtam.robot.safety.motion_rules)
     @property
     def needs_novelty(self) -> bool:
         """Whether the loop must compute the novelty of each history."""
@@ -380,21 +380,6 @@ class Supervisor(SetpointRules, MotionRules):
         self._setup_speed(plant)
         self._model, self._n_checked = model, 0  # for the sizing hint of an early novelty stop
 
-    def _collision_model(self, wants_self: bool) -> Any:
-        """The run's collision model
-        (:func:`~vqtam.robot.safety.arm_collision.collision_model`)."""
-        if self.robot_ is None or not (self.obstacles or wants_self):
-            return None
-        model, self.collision_model_ = collision_model(
-            self.robot_,
-            self.obstacles,
-            self.link_radius,
-            self.geometry,
-            self.self_collision,
-            self.samples_per_link,
-        )
-        return model
-
     def info(self) -> dict[str, Any]:
         """The resolved thresholds of the new rules, for the log's metadata."""
         return {
@@ -411,56 +396,3 @@ class Supervisor(SetpointRules, MotionRules):
             "command_timeout": self.command_timeout,
             "speed_policy": getattr(self, "speed_policy_", None),
         }
-
-    def check_measurement(self, measurement: Any, elapsed: float = 0.0) -> Stop | None:
-        """Rules on a measurement read in ``elapsed`` wall seconds; None if it is accepted."""
-        if measurement is None:
-            return Stop(
-                "feedback_timeout",
-                "the plant returned no measurement"
-                + (f" within {self.timeout:g} s" if self.timeout is not None else ""),
-            )
-        if self.timeout is not None and elapsed > self.timeout:
-            return Stop(
-                "feedback_timeout",
-                f"the measurement took {elapsed:.3f} s, above the timeout {self.timeout:g} s",
-            )
-        q, problem = parse_reading(measurement, self.n_joints_)
-        if problem is not None:
-            return Stop("invalid_measurement", problem)
-        ts = measurement.timestamp
-        try:
-            ts = float(ts)
-        except (TypeError, ValueError):
-            ts = float("nan")
-        if not np.isfinite(ts):
-            return Stop(
-                "invalid_measurement", f"the measurement has timestamp {measurement.timestamp!r}"
-            )
-        if (
-            self.check_timestamps
-            and self._last_timestamp is not None
-            and ts <= self._last_timestamp
-        ):
-            return Stop(
-                "stale_measurement",
-                f"measurement timestamp {ts:.6f} s is not newer than the previous "
-                f"{self._last_timestamp:.6f} s (feedback interrupted)",
-            )
-        stop = self._limits(q, "measured")
-        if stop is not None:
-            return stop
-        stop = self._measured_motion(q, measurement, ts)
-        if stop is not None:
-            return stop
-        stop = self.collision(q, "measured arm", self._last_q)
-        if stop is not None:
-            return stop
-        self._accept(q, ts)
-        return None
-
-    def _accept(self, q: np.ndarray, ts: float) -> None:
-        if self._last_q is None:
-            self._frozen_ref = self._last_setpoint.copy()
-        self._last_q = q
-        self._last_timestamp = ts
