@@ -98,6 +98,12 @@ class ArmCollision:
         R_j of the module docstring, metres.
     compiled : bool
         Whether the sweep runs in the compiled DH kernel.
+
+    Notes
+    -----
+    The compiled :meth:`sweep` writes its scratch space and last answer into the model's
+    ``state`` array (:mod:`vqtam.robot.safety.tick_kernel`): one model per thread (the
+    supervisor builds its own at every ``reset``).
     """
 
     def __init__(

@@ -15,6 +15,9 @@ obstacle is the distance of its segment to the obstacle minus ``r``:
   2005, section 5.1.9) minus both radii.
 
 Everything here runs on plain arrays (numba), called by :mod:`vqtam.robot.safety.arm_collision`.
+Each distance has one implementation on scalars (:func:`point_segment`, :func:`box_sdf`,
+:func:`segment_box`, :func:`segment_segment`), which the array functions here and the
+supervisor's per-tick kernel (:mod:`vqtam.robot.safety.tick_kernel`) both call.
 """
 
 from __future__ import annotations
@@ -25,9 +28,13 @@ import numpy as np
 from numba import njit
 
 __all__ = [
+    "box_sdf",
     "capsule_distance",
     "frames_dh",
+    "point_segment",
+    "segment_box",
     "segment_distance",
+    "segment_segment",
     "sweep_capsules",
     "sweep_packed",
 ]
@@ -280,9 +287,10 @@ def sweep_packed(
     clearance, swept,
 ):  # pragma: no cover - compiled  # fmt: skip
     """:func:`sweep_capsules` with the count of configurations computed here and the arrays
-    packed (fewer arguments: numba's dispatch costs per argument, and this runs twice per
-    1 kHz tick). ``dh`` (5, n): a, d, cos alpha, sin alpha, offset; ``caps`` (n_caps, 7): p0,
-    p1, r; ``obs`` (n_obs, 7): kind, parameters. ``swept`` False: q_b alone, pairs at contact.
+    packed: the supervisor's first compiled sweep, kept as the reference of
+    :func:`~vqtam.robot.safety.tick_kernel.sweep_tick` (its tests and benchmark peer).
+    ``dh`` (5, n): a, d, cos alpha, sin alpha, offset; ``caps`` (n_caps, 7): p0, p1, r;
+    ``obs`` (n_obs, 7): kind, parameters. ``swept`` False: q_b alone, pairs at contact.
 
     Returns (n, i, what, index, capsule, distance).
     """
