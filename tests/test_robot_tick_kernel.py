@@ -143,3 +143,13 @@ def test_the_supervisor_model_stops_where_the_point_distances_say():
         assert (hit is not None) == bool((d < 0.05).any())
         hits += hit is not None
     assert 0 < hits < 300
+
+
+def test_a_configuration_of_the_wrong_length_is_refused_before_the_kernel_reads_it():
+    model = ArmCollision(robot_of("Puma560"), [Floor(0.0)], 0.05)
+    with pytest.raises(
+        ValueError, match=r"q_a, q_b must have shape \(6,\), got \(6,\) and \(5,\)"
+    ):
+        model.sweep(np.zeros(6), np.zeros(5), 0.05)
+    with pytest.raises(ValueError, match="got \\(7,\\)"):
+        model.sweep(np.zeros(7), np.zeros(6), 0.05)

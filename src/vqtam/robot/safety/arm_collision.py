@@ -193,6 +193,11 @@ class ArmCollision:
         if self.compiled:  # the 1 kHz path: one call of few arguments, the count inside
             swept = q_a is not None and spacing is not None
             q_a = q_b if q_a is None else np.asarray(q_a, dtype=float)
+            n_joints = self._idat[0]
+            if q_b.shape != (n_joints,) or q_a.shape != (n_joints,):  # the kernel reads n
+                raise ValueError(
+                    f"q_a, q_b must have shape ({n_joints},), got {q_a.shape} and {q_b.shape}"
+                )
             st = self._state
             if sweep_tick(q_a, q_b, spacing or 1.0, swept, self._fdat, self._idat, st) < 0:
                 return None
