@@ -430,7 +430,16 @@ def main(argv=None) -> int:
     parser.add_argument(
         "--profile", action="store_true", help="per-epoch CPU profile of the batch pass"
     )
+    parser.add_argument(
+        "--update-docs",
+        metavar="ROOT",
+        help="store the table in ROOT/docs/perf_numbers.json and rewrite the perf:core blocks",
+    )
     args = parser.parse_args(argv)
+    if args.update_docs is not None:
+        from vqtam.report.docs_blocks import check_markers
+
+        check_markers(args.update_docs, ["perf"])  # before the long work
     repeats = 3 if args.quick else 5
     try:
         from minisom import MiniSom
@@ -461,7 +470,41 @@ def main(argv=None) -> int:
         print(f"other processes used {100 * other:.0f}% of the CPUs during the run "
               "(figures are unreliable above ~10%)")  # fmt: skip
     print(f"benchmark wall time {elapsed:.1f} s")
+    if args.update_docs is not None:
+        update_docs(args, argv, table, notes, other, elapsed)
     return 0
+
+
+def update_docs(args, argv, table: Table, notes: dict, other, elapsed: float) -> None:
+    """Store this run under ``core`` in docs/perf_numbers.json; rewrite the perf blocks."""
+    from pathlib import Path
+
+    from vqtam.report.docs_blocks import FAMILIES, load_numbers, machine_record, update_family
+
+    path = Path(args.update_docs) / FAMILIES["perf"].numbers
+    numbers = load_numbers(path) if path.exists() else {"benchmarks": {}}
+    words = list(sys.argv[1:] if argv is None else argv)
+    lines = []
+    for label, (t, t_cpu, limit, tp) in notes.items():
+        ratio = f"{tp / t:.1f}x fastersom" if np.isfinite(tp) else "fastersom not installed"
+        lines.append(
+            f"batch target, {label}: {t:.3f} s wall, {t_cpu:.3f} s CPU (target <= "
+            f"{limit:.2f} s and >= 4x; {ratio})"
+        )
+    numbers["benchmarks"]["core"] = {
+        "command": "python benchmarks/bench_core.py " + " ".join(words),
+        "rows": [list(r) for r in table.rows],
+        "notes": lines,
+        "conditions": {
+            **machine_record(),
+            "other_cpu_share": other,
+            "wall_s": elapsed,
+            "versions": peer_versions(),
+            "numba_threads": os.environ.get("NUMBA_NUM_THREADS", "default"),
+        },
+    }
+    for p in update_family(args.update_docs, "perf", numbers):
+        print(f"docs: rewrote {p}")
 
 
 if __name__ == "__main__":

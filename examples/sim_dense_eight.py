@@ -3,7 +3,9 @@
 For every eight and both dense paths (the toolbox's ``jtraj``: at rest at each of the 9
 taught states; ``mstraj``: blended through them), each model is trained on the dense path and
 reproduces it in closed loop on :class:`vqtam.robot.DynamicPuma` (1 kHz, computed torque, a
-2 kg payload the controller does not know) with :func:`vqtam.robot.reproduce_dense`:
+2 kg payload the controller does not know; unlimited torques unless ``--torque-limits auto``,
+as in the tests: the 50 ms eight is beyond the PUMA's motors) with
+:func:`vqtam.robot.reproduce_dense`:
 
 - ``per_step``: trained on the 1 kHz path itself, the model predicts the reference of every
   control tick from the last ``memory`` measured ticks (memory 16 by default);
@@ -49,6 +51,7 @@ from vqtam.robot import (
     reproduce_dense,
     score_dense,
 )
+from vqtam.robot.figures.dense_docs import HEADER, format_row
 
 DT = 1e-3  # the control tick, s
 
@@ -85,6 +88,8 @@ def run_one(eight, path: str, mode: str, model_name: str, memory: int, args, **o
     step = np.abs(np.diff(desired, axis=0)).max(axis=0)
     supervisor = Supervisor(max_joint_step=1.5 * step + np.deg2rad(0.5))
     plant = DynamicPuma(payload_kg=args.payload, q0=desired[0])
+    if args.torque_limits == "none":
+        plant.torque_limits = None  # unlimited, as in the tests (the default: the motors')
     n_ticks = args.laps * (len(desired) - 1)
     if mode == "via_points":
         options["via_period"] = stride * DT
@@ -120,25 +125,6 @@ def run_one(eight, path: str, mode: str, model_name: str, memory: int, args, **o
     }
 
 
-HEADER = (
-    "| eight | path | mode | model | memory | states | NRMSE (deg) | delay (ms) | max dev (deg) "
-    "| in order | stop | fit (s) | wall (s) | x real time |"
-)
-
-
-def format_row(r: dict) -> str:
-    order = f"{r['order']} {'round' if r['round'] else 'NOT round'}"
-    if np.isfinite(r["nrmse"]):
-        err = f"{r['nrmse']:.3f} | {r['delay']:+.0f} | {r['maxdev']:.2f}"
-    else:
-        err = "- | - | -"
-    return (
-        f"| {r['eight']} | {r['path']} | {r['mode']} | {r['model']} | {r['memory']} | "
-        f"{r['states']} | {err} | {order} | {r['stop']} | {r['fit']:.1f} | {r['wall']:.2f} | "
-        f"{r['rt']:.1f} |"
-    )
-
-
 def print_header(title: str) -> None:
     print(f"\n{title}\n\n{HEADER}")
     print("|" + "---|" * (HEADER.count("|") - 1), flush=True)
@@ -149,7 +135,8 @@ def emit(rows: list, row: dict) -> None:
     print(format_row(row), flush=True)
 
 
-def main(argv=None) -> int:
+def parse_args(argv=None) -> argparse.Namespace:
+    """The example's options (``--help``)."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--eights", default=",".join(EIGHT_NAMES))
     parser.add_argument("--paths", default="jtraj,mstraj")
@@ -162,15 +149,50 @@ def main(argv=None) -> int:
     parser.add_argument("--memory-via", type=int, default=4)
     parser.add_argument("--payload", type=float, default=2.0, help="kg, unknown to the control")
     parser.add_argument("--laps", type=int, default=2)
+    parser.add_argument(
+        "--torque-limits",
+        choices=("none", "auto"),
+        default="none",
+        help="the PUMA's motor limits: none (unlimited, as the tests; a 0.4 s lap is beyond "
+        "its motors) or auto (the toolbox's limits)",
+    )
     parser.add_argument("--memory-sweep", action="store_true")
     parser.add_argument("--ablations", action="store_true")
     parser.add_argument("--no-main", action="store_true", help="skip the main table")
-    args = parser.parse_args(argv)
+    parser.add_argument(
+        "--update-docs",
+        metavar="ROOT",
+        help="store the tables in ROOT/docs/dense_numbers.json and rewrite the dense:* blocks",
+    )
+    parser.add_argument(
+        "--docs-run", default="default", help="the run's name in the numbers file (default)"
+    )
+    return parser.parse_args(argv)
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    if args.update_docs is not None:
+        from vqtam.report.docs_blocks import check_markers
+
+        check_markers(args.update_docs, ["dense"])  # before the long work
+    t_all = time.perf_counter()
+    tables = run_tables(args)
+    total_s = time.perf_counter() - t_all
+    print(f"\n{sum(map(len, tables.values()))} runs in {total_s:.0f} s")
+    if args.update_docs is not None:
+        _update_docs(args, argv, tables, total_s)
+    return 0
+
+
+def run_tables(args: argparse.Namespace) -> dict[str, list[dict]]:
+    """Run and print the tables ``args`` ask for: table name -> rows (:func:`run_one`)."""
     memory = {"per_step": args.memory_per_step, "via_points": args.memory_via}
     paths = args.paths.split(",")
-    t_all = time.perf_counter()
     rows: list = []
+    tables: dict = {}
     if not args.no_main:
+        rows = tables.setdefault("main", [])
         print_header(
             f"segment time {args.segment_time:g} s, via period {args.via_period_ms:g} ms, "
             f"payload {args.payload:g} kg, {args.laps} laps"
@@ -183,6 +205,7 @@ def main(argv=None) -> int:
                         emit(rows, run_one(eight, path, mode, model_name, memory[mode], args))
     eight = get_eight(args.eights.split(",")[0])
     if args.memory_sweep:
+        rows = tables.setdefault("memory", [])
         print_header(f"memory ({eight.name})")
         for path in paths:
             for mode, model_name, memories in (
@@ -193,6 +216,7 @@ def main(argv=None) -> int:
                 for mem in memories:
                     emit(rows, run_one(eight, path, mode, model_name, mem, args))
     if args.ablations:
+        rows = tables.setdefault("options", [])
         print_header(f"options of the loop ({eight.name})")
         for path in paths:
             for ff in ("implied", "difference", "none"):
@@ -217,8 +241,35 @@ def main(argv=None) -> int:
                         interpolation=interp,
                     )
                     emit(rows, row)
-    print(f"\n{len(rows)} runs in {time.perf_counter() - t_all:.0f} s")
-    return 0
+    return tables
+
+
+def _update_docs(args, argv, tables: dict, total_s: float) -> None:
+    """Store this run's tables under ``--docs-run`` and rewrite the docs' dense blocks."""
+    from pathlib import Path
+
+    from vqtam.report.docs_blocks import FAMILIES, load_numbers, machine_record, update_family
+
+    path = Path(args.update_docs) / FAMILIES["dense"].numbers
+    numbers = load_numbers(path) if path.exists() else {"runs": {}}
+    words = list(sys.argv[1:] if argv is None else argv)
+    settings = {
+        k: getattr(args, k)
+        for k in ("segment_time", "via_period_ms", "memory_per_step", "memory_via", "payload")
+    } | {"laps": args.laps, "torque_limits": args.torque_limits}
+
+    def clean(v):  # JSON: plain Python numbers, no NaN (None)
+        v = v.item() if isinstance(v, np.generic) else v
+        return None if isinstance(v, float) and not np.isfinite(v) else v
+
+    numbers["runs"][args.docs_run] = {
+        "command": "python examples/sim_dense_eight.py " + " ".join(words),
+        "settings": settings,
+        "tables": {k: [{c: clean(x) for c, x in r.items()} for r in v] for k, v in tables.items()},
+        "timings": {"total_s": total_s, **machine_record()},
+    }
+    for p in update_family(args.update_docs, "dense", numbers):
+        print(f"docs: rewrote {p}")
 
 
 if __name__ == "__main__":

@@ -27,7 +27,32 @@ def _command(args: argparse.Namespace) -> str:
         parts += ["--methods", ",".join(args.methods)]
     if args.seed:
         parts += ["--seed", str(args.seed)]
+    if getattr(args, "update_docs", None) is not None:
+        parts += ["--update-docs", str(args.update_docs)]
     return " ".join(shlex.quote(p) for p in parts)
+
+
+def _docs_root(args: argparse.Namespace) -> Path | None:
+    """``--update-docs ROOT`` checked before the run: the whole default benchmark, a root."""
+    if args.update_docs is None:
+        return None
+    from ..report.docs_blocks import check_markers
+
+    if args.quick or args.shapes or args.methods or args.seed:
+        raise CLIError(
+            "--update-docs rewrites the docs from the whole default benchmark; drop --quick, "
+            "--shapes, --methods and --seed"
+        )
+    root = Path(args.update_docs)
+    if not ((root / "README.md").is_file() and (root / "docs").is_dir()):
+        raise CLIError(
+            f"--update-docs must name the repository root (README.md and docs/), got '{root}'"
+        )
+    try:
+        check_markers(root, ["lfd"])
+    except ValueError as exc:
+        raise CLIError(f"--update-docs: {exc}") from None
+    return root
 
 
 def _cmd_bench_lfd(args: argparse.Namespace) -> int:
@@ -49,7 +74,8 @@ def _cmd_bench_lfd(args: argparse.Namespace) -> int:
     shapes = args.shapes
     if shapes is None and args.quick:
         shapes = list(QUICK_SHAPES)
-    # Check the names and the output folder before the long work.
+    # Check the names, the docs and the output folder before the long work.
+    docs_root = _docs_root(args)
     try:
         out = check_out_dir(args.out)
     except (OSError, ValueError) as exc:
@@ -74,6 +100,15 @@ def _cmd_bench_lfd(args: argparse.Namespace) -> int:
         write_lfd_report(out, result, command=_command(args), progress=not args.no_progress)
     except (OSError, ValueError) as exc:
         raise CLIError(str(exc).replace("report folder", "--out", 1)) from None
+    if docs_root is not None:
+        from ..lfd.docs_numbers import numbers_of_result
+        from ..report.docs_blocks import update_family
+
+        try:
+            changed = update_family(docs_root, "lfd", numbers_of_result(result, _command(args)))
+        except (OSError, ValueError) as exc:
+            raise CLIError(f"--update-docs: {exc}") from None
+        print("docs: rewrote " + ", ".join(str(p) for p in changed))
     rows = headline(result)
     cols = ["method", "nrmse (mm)", "dtw (mm)", "final (mm)", "reached target", "within 1 mm"]
     widths = [max(len(c), *(len(str(r[c])) for r in rows)) for c in cols]
@@ -118,4 +153,9 @@ def register(sub) -> None:
     p.add_argument("--seed", type=nonneg_int, default=0, help="base random_state (0)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--list", action="store_true", help="list shapes and methods, then exit")
+    p.add_argument(
+        "--update-docs",
+        metavar="ROOT",
+        help="also write ROOT/docs/lfd_numbers.json and rewrite the docs' lfd:* blocks",
+    )
     p.set_defaults(func=_cmd_bench_lfd)

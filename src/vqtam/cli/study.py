@@ -274,8 +274,8 @@ def register(sub) -> None:
         const=".",
         default=None,
         metavar="ROOT",
-        help="after the full study, write ROOT/docs/study_numbers.json and rewrite every "
-        "generated block of ROOT/README.md and ROOT/docs/*.md (ROOT: the repository, default .)",
+        help="after the full study, write ROOT/docs/study_numbers.json and rewrite the study's "
+        "generated blocks of ROOT/README.md and ROOT/docs/*.md (ROOT: the repository, default .)",
     )
     p.add_argument(
         "--second-seeds",

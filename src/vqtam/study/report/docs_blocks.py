@@ -6,7 +6,8 @@ Every study number in the README and ``docs/*.md`` sits between two markers::
     ... generated, never typed ...
     <!-- vqtam:end claims -->
 
-and is rendered by :func:`render` from a *docs numbers* file (:func:`doc_numbers`: the
+(the generic markers of :mod:`vqtam.report.docs_blocks`, family ``study``) and is
+rendered by :func:`render` from a *docs numbers* file (:func:`doc_numbers`: the
 claims of one full study run with their verdicts, stabilities and texts; no wall times, so
 the same commit gives the same file). ``vqtam paper --update-docs`` runs the full study,
 writes ``docs/study_numbers.json`` and rewrites every block (:func:`update_docs`);
@@ -20,16 +21,15 @@ verdict, stability and details as a paragraph), ``stability`` (every verdict's s
 
 from __future__ import annotations
 
-import json
-import os
-import re
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from ...report import docs_blocks as _generic
+
 __all__ = [
     "BLOCKS",
+    "BLOCK_NAMES",
     "DOCS_NUMBERS",
     "UPDATE_COMMAND",
     "check_docs",
@@ -48,12 +48,6 @@ __all__ = [
 DOCS_NUMBERS = Path("docs") / "study_numbers.json"
 #: The command that writes them (recorded in the file).
 UPDATE_COMMAND = "vqtam paper --update-docs"
-
-_BLOCK = re.compile(
-    r"(<!-- vqtam:begin (?P<name>[\w:.-]+) -->\n)(?P<body>.*?)(<!-- vqtam:end (?P=name) -->)",
-    re.S,
-)
-_ANY_MARK = re.compile(r"<!-- vqtam:(begin|end) ([\w:.-]+) -->")
 
 
 def _claim_fields(c: Any, stability: dict | None) -> dict[str, Any]:
@@ -113,16 +107,9 @@ def _as_dict(st: Any) -> dict | None:
     return st.as_dict() if hasattr(st, "as_dict") else dict(st)
 
 
-def load_numbers(path) -> dict:
-    """A docs numbers file (:func:`write_numbers`)."""
-    return json.loads(Path(path).read_text(encoding="utf-8"))
-
-
-def write_numbers(path, numbers: dict) -> Path:
-    """Write a docs numbers file atomically (sorted keys, one stable text per content)."""
-    path = Path(path)
-    _atomic_write(path, json.dumps(numbers, indent=1, sort_keys=True, ensure_ascii=False) + "\n")
-    return path
+load_numbers = _generic.load_numbers
+write_numbers = _generic.write_numbers
+doc_files = _generic.doc_files
 
 
 # ---------------------------------------------------------------------------- renderers
@@ -194,6 +181,10 @@ BLOCKS: dict[str, Callable[[dict], str]] = {
 }
 
 
+#: The names this family renders (for :mod:`vqtam.report.docs_blocks`).
+BLOCK_NAMES = (*BLOCKS, "claim:*")
+
+
 def render(name: str, numbers: dict) -> str:
     """The Markdown of block ``name`` (ends with a newline)."""
     if name.startswith("claim:"):
@@ -204,80 +195,27 @@ def render(name: str, numbers: dict) -> str:
 
 
 # ---------------------------------------------------------------------------- files
+# The markers, the checks and the atomic rewrites are the generic ones
+# (:mod:`vqtam.report.docs_blocks`, one registry for every family); these keep the study's
+# names and touch the study's blocks only.
 def update_text(text: str, numbers: dict) -> str:
-    """``text`` with every block's body replaced by its rendering; unbalanced marks raise."""
-    marks = _ANY_MARK.findall(text)
-    found = _BLOCK.findall(text)
-    if len(marks) != 2 * len(found):
-        raise ValueError(
-            f"markers must come in begin/end pairs of one name, got {len(marks)} markers "
-            f"for {len(found)} blocks"
-        )
-    return _BLOCK.sub(lambda m: m.group(1) + render(m.group("name"), numbers) + m.group(4), text)
-
-
-def doc_files(root) -> list[Path]:
-    """README.md and docs/*.md under ``root``."""
-    root = Path(root)
-    return [p for p in [root / "README.md", *sorted((root / "docs").glob("*.md"))] if p.exists()]
+    """``text`` with every study block's body replaced by its rendering; unbalanced marks raise."""
+    return _generic.update_text(text, {"study": numbers})
 
 
 def check_docs(root, numbers: dict) -> list[str]:
-    """Every block of the docs that differs from its rendering: ``"file: block"`` lines."""
-    out = []
-    for path in doc_files(root):
-        text = path.read_text(encoding="utf-8")
-        for m in _BLOCK.finditer(text):
-            if m.group("body") != render(m.group("name"), numbers):
-                out.append(f"{path.name}: {m.group('name')}")
-        if _ANY_MARK.search(text) and len(_ANY_MARK.findall(text)) != 2 * len(
-            _BLOCK.findall(text)
-        ):
-            out.append(f"{path.name}: unbalanced markers")
-    return out
+    """Every study block of the docs that differs from its rendering: ``"file: block"`` lines."""
+    return _generic.check_docs(root, {"study": numbers})
 
 
 def check_markers(root) -> None:
     """Raise ``ValueError`` naming the file when a doc's markers are unbalanced or unknown."""
-    for path in doc_files(root):
-        text = path.read_text(encoding="utf-8")
-        n_marks, blocks = len(_ANY_MARK.findall(text)), _BLOCK.findall(text)
-        if n_marks != 2 * len(blocks):
-            raise ValueError(
-                f"{path.name}: markers must come in begin/end pairs of one name, got "
-                f"{n_marks} markers for {len(blocks)} blocks"
-            )
-        for name in (m[1] for m in blocks):
-            if not (name.startswith("claim:") or name in BLOCKS):
-                raise ValueError(
-                    f"{path.name}: block must be one of {sorted(BLOCKS)} or claim:ID, got {name!r}"
-                )
+    _generic.check_markers(root, ["study"])
 
 
 def update_docs(root, numbers: dict) -> list[Path]:
-    """Rewrite every block of the docs under ``root`` (atomically); the files changed.
+    """Rewrite every study block of the docs under ``root`` (atomically); the files changed.
 
     Every file is rendered before any is written, so a bad block changes no file.
     """
-    check_markers(root)
-    new = {}
-    for path in doc_files(root):
-        text = path.read_text(encoding="utf-8")
-        rendered = update_text(text, numbers)
-        if rendered != text:
-            new[path] = rendered
-    for path, text in new.items():
-        _atomic_write(path, text)
-    return list(new)
-
-
-def _atomic_write(path: Path, text: str) -> None:
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
-            f.write(text)
-        os.chmod(tmp, path.stat().st_mode & 0o777 if path.exists() else 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    return _generic.update_docs(root, {"study": numbers})
