@@ -198,6 +198,34 @@ def test_a_measured_value_changes_the_rendered_table():
     assert "9.876" in render("dense:default.summary", edited)
 
 
+# ------------------------------------------------------------------ the measuring commands
+def test_bench_lfd_update_docs_is_refused_before_any_work_when_it_cannot_stand(tmp_path, capsys):
+    from vqtam.cli import main
+
+    assert main(["bench-lfd", "--quick", "--update-docs", str(ROOT), "--out", str(tmp_path)]) == 2
+    assert "--update-docs rewrites the docs from the whole default" in capsys.readouterr().err
+    assert main(["bench-lfd", "--update-docs", str(tmp_path), "--out", str(tmp_path / "r")]) == 2
+    assert "--update-docs must name the repository root" in capsys.readouterr().err
+
+
+def test_the_dense_example_stores_its_run_and_keeps_the_others(tmp_path, capsys):
+    root = _copy_docs(tmp_path)
+    ex = _example("sim_dense_eight")
+    argv = ["--eights", "vertical_gerono", "--paths", "jtraj", "--models", "llm-200"]
+    assert ex.main([*argv, "--docs-run", "tiny", "--update-docs", str(root)]) == 0
+    numbers = load_numbers(root / FAMILIES["dense"].numbers)
+    committed = load_numbers(ROOT / FAMILIES["dense"].numbers)
+    assert set(numbers["runs"]) == set(committed["runs"]) | {"tiny"}
+    tiny = numbers["runs"]["tiny"]
+    assert [r["mode"] for r in tiny["tables"]["main"]] == ["per_step", "via_points"]
+    assert tiny["command"].endswith("--docs-run tiny --update-docs " + str(root))
+    assert tiny["settings"]["torque_limits"] == "none" and tiny["timings"]["cpus"] >= 1
+    assert "| vertical_gerono | jtraj | per_step | llm-200 | 16 | 400 |" in render(
+        "dense:tiny.main", numbers
+    )
+    assert check_docs(root) == []  # the other runs' blocks are untouched
+
+
 # ------------------------------------------------------------------ fresh runs (slow)
 def _example(name: str):
     spec = importlib.util.spec_from_file_location(name, ROOT / "examples" / f"{name}.py")
