@@ -24,6 +24,8 @@ from collections import Counter
 from pathlib import Path
 
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from vqtam.report.docs_blocks import (
     FAMILIES,
@@ -91,6 +93,24 @@ def test_the_scanner_counts_measurements_and_skips_code_blocks_and_settings():
         "<!-- vqtam:begin lfd:run -->\n42 mm\n<!-- vqtam:end lfd:run -->\n400\ndeg, 5x5 no\n"
     )
     assert typed_numbers(text) == ["0.25 deg", "6.5x", "95 %", "12 s", "400 deg"]
+
+
+@given(
+    value=st.floats(0, 1e4, allow_nan=False).map(lambda v: f"{v:.3g}"),
+    unit=st.sampled_from([" deg", " mm", " s", " ms", " us", " %", "%", "x", "s"]),
+    where=st.sampled_from(["prose", "fence", "inline", "block"]),
+)
+def test_a_number_with_a_unit_counts_only_in_prose(value, unit, where):
+    if "e" in value:  # 1e+04: not written so in the docs
+        return
+    text = f"{value}{unit}"
+    wrapped = {
+        "prose": f"the arm moved {text} here.\n",
+        "fence": f"```\nx = 1  # {text}\n```\n",
+        "inline": f"see `{text}` here\n",
+        "block": f"<!-- vqtam:begin perf:core -->\n{text}\n<!-- vqtam:end perf:core -->\n",
+    }[where]
+    assert typed_numbers(wrapped) == ([text] if where == "prose" else [])
 
 
 def test_no_measurement_is_typed_outside_a_generated_block():
