@@ -228,6 +228,30 @@ def test_bench_lfd_update_docs_is_refused_before_any_work_when_it_cannot_stand(t
     assert "--update-docs must name the repository root" in capsys.readouterr().err
 
 
+@pytest.mark.slow  # a two-shape run and its report: about 25 s on the loaded machine
+def test_bench_lfd_update_docs_writes_the_numbers_and_the_blocks(tmp_path, monkeypatch, capsys):
+    import vqtam.lfd.bench as bench
+    from vqtam.cli import main
+
+    real = bench.run_benchmark
+
+    def small(shapes, methods, *args, **kwargs):  # the CLI asks for all: two of each here
+        return real(["Angle", "Sine"], ["lookup-table", "dmp"], *args, **kwargs)
+
+    monkeypatch.setattr(bench, "run_benchmark", small)
+    (tmp_path / "repo").mkdir()
+    root = _copy_docs(tmp_path / "repo")
+    out = tmp_path / "report"
+    assert main(["bench-lfd", "--update-docs", str(root), "--out", str(out), "--no-progress"]) == 0
+    numbers = load_numbers(root / FAMILIES["lfd"].numbers)
+    assert numbers["shapes"] == ["Angle", "Sine"] and numbers["methods"] == ["lookup-table", "dmp"]
+    assert numbers["command"].endswith(f"--update-docs {root}")
+    assert numbers["timings"]["n_jobs"] >= 1 and "load_average" in numbers["timings"]
+    lfd_md = (root / "docs" / "lfd.md").read_text(encoding="utf-8")
+    assert "| DMP | time-indexed |" in lfd_md and "| ProMP |" not in lfd_md
+    assert check_docs(root) == [] and "docs: rewrote" in capsys.readouterr().out
+
+
 def test_the_dense_example_stores_its_run_and_keeps_the_others(tmp_path, capsys):
     root = _copy_docs(tmp_path)
     ex = _example("sim_dense_eight")
