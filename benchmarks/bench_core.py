@@ -477,12 +477,8 @@ def main(argv=None) -> int:
 
 def update_docs(args, argv, table: Table, notes: dict, other, elapsed: float) -> None:
     """Store this run under ``core`` in docs/perf_numbers.json; rewrite the perf blocks."""
-    from pathlib import Path
+    from vqtam.report.perf_docs import store_run
 
-    from vqtam.report.docs_blocks import FAMILIES, load_numbers, machine_record, update_family
-
-    path = Path(args.update_docs) / FAMILIES["perf"].numbers
-    numbers = load_numbers(path) if path.exists() else {"benchmarks": {}}
     words = list(sys.argv[1:] if argv is None else argv)
     lines = []
     for label, (t, t_cpu, limit, tp) in notes.items():
@@ -491,19 +487,18 @@ def update_docs(args, argv, table: Table, notes: dict, other, elapsed: float) ->
             f"batch target, {label}: {t:.3f} s wall, {t_cpu:.3f} s CPU (target <= "
             f"{limit:.2f} s and >= 4x; {ratio})"
         )
-    numbers["benchmarks"]["core"] = {
-        "command": "python benchmarks/bench_core.py " + " ".join(words),
-        "rows": [list(r) for r in table.rows],
-        "notes": lines,
-        "conditions": {
-            **machine_record(),
-            "other_cpu_share": other,
-            "wall_s": elapsed,
-            "versions": peer_versions(),
-            "numba_threads": os.environ.get("NUMBA_NUM_THREADS", "default"),
-        },
-    }
-    for p in update_family(args.update_docs, "perf", numbers):
+    changed = store_run(
+        args.update_docs,
+        "core",
+        "python benchmarks/bench_core.py " + " ".join(words),
+        table.rows,
+        notes=lines,
+        other_cpu_share=other,
+        wall_s=elapsed,
+        versions=peer_versions(),
+        numba_threads=os.environ.get("NUMBA_NUM_THREADS", "default"),
+    )
+    for p in changed:
         print(f"docs: rewrote {p}")
 
 

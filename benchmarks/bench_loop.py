@@ -173,7 +173,17 @@ def dynamic_speed(sim_seconds: float, fdyn_friction_seconds: float) -> list[tupl
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer laps and seconds")
+    parser.add_argument(
+        "--update-docs",
+        metavar="ROOT",
+        help="store the table in ROOT/docs/perf_numbers.json and rewrite the perf:loop blocks",
+    )
     args = parser.parse_args(argv)
+    if args.update_docs is not None:
+        from vqtam.report.docs_blocks import check_markers
+
+        check_markers(args.update_docs, ["perf"])  # before the long work
+    t0 = time.perf_counter()
     laps, seconds, fdyn_s = (4, 4.0, 0.02) if args.quick else (25, 16.0, 0.1)
     rows = loop_costs(laps) + dynamic_speed(seconds, fdyn_s)
     print(
@@ -194,6 +204,35 @@ def main(argv: list[str] | None = None) -> int:
             "call (the core's winners_direct is parallel=True); with NUMBA_NUM_THREADS=1 it "
             "costs about 12 us. The fast path has no parallel region."
         )
+    if args.update_docs is not None:
+        import sys
+
+        from vqtam.report.perf_docs import store_run
+
+        words = list(sys.argv[1:] if argv is None else argv)
+        table = [
+            (
+                name,
+                "" if ratio is None else f"{ratio:.1f}",
+                f"{ours:.3g}",
+                "" if peer is None else f"{peer:.3g}",
+                unit,
+                note,
+            )
+            for name, ratio, ours, peer, unit, note in rows
+        ]
+        changed = store_run(
+            args.update_docs,
+            "loop",
+            "python benchmarks/bench_loop.py " + " ".join(words),
+            table,
+            head=("what", "ratio", "ours", "peer", "unit", "note"),
+            notes=[f"{laps} laps of 8 steps, {seconds:.0f} simulated s per plant"],
+            wall_s=time.perf_counter() - t0,
+            versions={"numpy": np.__version__},
+        )
+        for p in changed:
+            print(f"docs: rewrote {p}")
     return 0
 
 

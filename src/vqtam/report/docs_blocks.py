@@ -114,7 +114,10 @@ FAMILIES: dict[str, Family] = {
         Family(
             "perf",
             "docs/perf_numbers.json",
-            ("python benchmarks/bench_core.py --update-docs .",),
+            (
+                "python benchmarks/bench_core.py --update-docs .",
+                "python benchmarks/bench_loop.py --update-docs .",
+            ),
             "vqtam.report.perf_docs",
             timings=True,
         ),

@@ -4,10 +4,11 @@
 vqtam, peer, peer value, ratio, target, met?), the batch targets and the conditions of the run
 (versions, CPUs, load average, the share of the CPUs other processes took, the date) under the
 benchmark's name, and rewrites the ``perf:*`` blocks (:mod:`vqtam.report.docs_blocks`).
-Blocks (``perf:BENCH`` and ``perf:BENCH.run``, BENCH = ``core``):
+A benchmark stores its run with :func:`store_run` (``python benchmarks/bench_loop.py
+--update-docs .`` likewise, under ``loop``). Blocks (``perf:BENCH`` and ``perf:BENCH.run``):
 
-- ``perf:core``: the table, as the benchmark printed it;
-- ``perf:core.run``: the command and the conditions.
+- ``perf:BENCH``: the table, as the benchmark printed it (its own columns);
+- ``perf:BENCH.run``: the command and the conditions.
 
 Timings depend on the machine and its load: they are rendered with that record and never
 compared with a fresh run (a test could only fail on a busy machine).
@@ -15,16 +16,55 @@ compared with a fresh run (a test could only fail on a busy machine).
 
 from __future__ import annotations
 
-__all__ = ["BLOCK_NAMES", "HEAD", "render"]
+__all__ = ["BLOCK_NAMES", "HEAD", "render", "store_run"]
 
 #: The blocks rendered here (``perf:BENCH`` or ``perf:BENCH.run``).
 BLOCK_NAMES = ("perf:*",)
-#: The columns of the benchmark's table.
+#: The columns of ``bench_core.py``'s table (a run that stores no ``head`` of its own).
 HEAD = ("operation", "vqtam", "peer", "peer value", "ratio", "target", "met?")
 
 
-def _table(rows: list[list[str]]) -> str:
-    lines = ["| " + " | ".join(HEAD) + " |", "|" + "---|" * len(HEAD)]
+def store_run(root, name: str, command: str, rows, *, head=HEAD, notes=(), **conditions):
+    """Store one benchmark run under ``name`` in ``ROOT/docs/perf_numbers.json`` and rewrite
+    the ``perf:*`` blocks; the files changed.
+
+    Parameters
+    ----------
+    root : path-like
+        The repository root.
+    name : str
+        The benchmark's name in the blocks (``perf:NAME``).
+    command : str
+        The command line that produced it.
+    rows : list of sequence of str
+        The table's rows, formatted as the benchmark prints them.
+    head : sequence of str
+        The column names.
+    notes : sequence of str
+        Lines printed under the conditions.
+    **conditions
+        More conditions of the run (``wall_s`` is expected; versions, thread counts, the
+        CPU share other processes took as ``other_cpu_share``); the machine's record
+        (:func:`vqtam.report.docs_blocks.machine_record`) is added.
+    """
+    from pathlib import Path
+
+    from .docs_blocks import FAMILIES, load_numbers, machine_record, update_family
+
+    path = Path(root) / FAMILIES["perf"].numbers
+    numbers = load_numbers(path) if path.exists() else {"benchmarks": {}}
+    numbers["benchmarks"][name] = {
+        "command": command,
+        "head": [str(h) for h in head],
+        "rows": [[str(c) for c in r] for r in rows],
+        "notes": [str(n) for n in notes],
+        "conditions": {**machine_record(), **conditions},
+    }
+    return update_family(root, "perf", numbers)
+
+
+def _table(rows: list[list[str]], head=HEAD) -> str:
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     lines += ["| " + " | ".join(str(c).replace("|", "\\|") for c in r) + " |" for r in rows]
     return "\n".join(lines)
 
@@ -33,14 +73,19 @@ def _run(bench: dict) -> str:
     t = bench["conditions"]
     load = "/".join(f"{x:g}" for x in t["load_average"]) if t.get("load_average") else "-"
     other = t.get("other_cpu_share")
-    other = "not measured" if other is None else f"{100 * other:.0f} %"
+    other = (
+        ""
+        if "other_cpu_share" not in t
+        else ", other processes took "
+        + ("an unmeasured share" if other is None else f"{100 * other:.0f} %")
+        + " of the CPUs during the run (figures are unreliable above about 10 %)"
+    )
     versions = ", ".join(f"{k} {v}" for k, v in sorted(t.get("versions", {}).items()))
     notes = "".join(f"\n- {line}" for line in bench.get("notes", []))
     return (
         f"`{bench['command']}` on {t['date']}: {t['cpus']} CPUs ({t['processor']}), load "
-        f"average {load} (1/5/15 min), other processes took {other} of the CPUs during the "
-        f"run (figures are unreliable above about 10 %), benchmark wall time "
-        f"{t['wall_s']:.1f} s; Python {t['python']}, {versions}.{notes}"
+        f"average {load} (1/5/15 min){other}, benchmark wall time {t['wall_s']:.1f} s; "
+        f"Python {t['python']}, {versions}.{notes}"
     )
 
 
@@ -55,7 +100,7 @@ def render(name: str, numbers: dict) -> str:
         )
     bench = benches[bench_name]
     if part == "":
-        body = _table(bench["rows"])
+        body = _table(bench["rows"], bench.get("head", HEAD))
     elif part == "run":
         body = _run(bench)
     else:
