@@ -1,0 +1,111 @@
+"""The benchmarks' timings the docs quote: ``docs/perf_numbers.json`` and its blocks.
+
+``python benchmarks/bench_core.py --update-docs .`` stores the table it prints (operation,
+vqtam, peer, peer value, ratio, target, met?), the batch targets and the conditions of the run
+(versions, CPUs, load average, the share of the CPUs other processes took, the date) under the
+benchmark's name, and rewrites the ``perf:*`` blocks (:mod:`vqtam.report.docs_blocks`).
+A benchmark stores its run with :func:`store_run` (``python benchmarks/bench_loop.py
+--update-docs .`` likewise, under ``loop``). Blocks (``perf:BENCH`` and ``perf:BENCH.run``):
+
+- ``perf:BENCH``: the table, as the benchmark printed it (its own columns);
+- ``perf:BENCH.run``: the command and the conditions.
+
+Timings depend on the machine and its load: they are rendered with that record and never
+compared with a fresh run (a test could only fail on a busy machine).
+"""
+
+from __future__ import annotations
+
+__all__ = ["BLOCK_NAMES", "HEAD", "render", "store_run"]
+
+#: The blocks rendered here (``perf:BENCH`` or ``perf:BENCH.run``).
+BLOCK_NAMES = ("perf:*",)
+#: The columns of ``bench_core.py``'s table (a run that stores no ``head`` of its own).
+HEAD = ("operation", "vqtam", "peer", "peer value", "ratio", "target", "met?")
+
+
+def store_run(root, name: str, command: str, rows, *, head=HEAD, notes=(), **conditions):
+    """Store one benchmark run under ``name`` in ``ROOT/docs/perf_numbers.json`` and rewrite
+    the ``perf:*`` blocks; the files changed.
+
+    Parameters
+    ----------
+    root : path-like
+        The repository root.
+    name : str
+        The benchmark's name in the blocks (``perf:NAME``).
+    command : str
+        The command line that produced it.
+    rows : list of sequence of str
+        The table's rows, formatted as the benchmark prints them.
+    head : sequence of str
+        The column names.
+    notes : sequence of str
+        Lines printed under the conditions.
+    **conditions
+        More conditions of the run (``wall_s`` is expected; versions, thread counts, the
+        CPU share other processes took as ``other_cpu_share``); the machine's record
+        (:func:`vqtam.report.docs_blocks.machine_record`) is added.
+    """
+    from pathlib import Path
+
+    from .docs_blocks import FAMILIES, load_numbers, machine_record, update_family
+
+    path = Path(root) / FAMILIES["perf"].numbers
+    numbers = load_numbers(path) if path.exists() else {"benchmarks": {}}
+    numbers["benchmarks"][name] = {
+        "command": command,
+        "head": [str(h) for h in head],
+        "rows": [[str(c) for c in r] for r in rows],
+        "notes": [str(n) for n in notes],
+        "conditions": {**machine_record(), **conditions},
+    }
+    return update_family(root, "perf", numbers)
+
+
+def _table(rows: list[list[str]], head=HEAD) -> str:
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    lines += ["| " + " | ".join(str(c).replace("|", "\\|") for c in r) + " |" for r in rows]
+    return "\n".join(lines)
+
+
+def _run(bench: dict) -> str:
+    t = bench["conditions"]
+    load = "/".join(f"{x:g}" for x in t["load_average"]) if t.get("load_average") else "-"
+    other = t.get("other_cpu_share")
+    other = (
+        ""
+        if "other_cpu_share" not in t
+        else ", other processes took "
+        + ("an unmeasured share" if other is None else f"{100 * other:.0f} %")
+        + " of the CPUs during the run (figures are unreliable above about 10 %)"
+    )
+    versions = ", ".join(f"{k} {v}" for k, v in sorted(t.get("versions", {}).items()))
+    notes = "".join(f"\n- {line}" for line in bench.get("notes", []))
+    return (
+        f"`{bench['command']}` on {t['date']}: {t['cpus']} CPUs ({t['processor']}), load "
+        f"average {load} (1/5/15 min){other}, benchmark wall time {t['wall_s']:.1f} s; "
+        f"Python {t['python']}, {versions}.{notes}"
+    )
+
+
+def render(name: str, numbers: dict) -> str:
+    """The Markdown of block ``perf:BENCH`` or ``perf:BENCH.run``."""
+    what = name.split(":", 1)[1]
+    bench_name, _, part = what.partition(".")
+    benches = numbers.get("benchmarks", {})
+    if bench_name not in benches:
+        raise ValueError(
+            f"block {name}: benchmark must be one of {sorted(benches)}, got {bench_name!r}"
+        )
+    bench = benches[bench_name]
+    if part == "":
+        body = _table(bench["rows"], bench.get("head", HEAD))
+    elif part == "run":
+        body = _run(bench)
+    else:
+        raise ValueError(f"block {name}: part must be '' or 'run', got {part!r}")
+    return (
+        f"{body}\n\n*Generated from `docs/perf_numbers.json` (machine-dependent; never checked "
+        f"against a fresh run); rewrite with `{bench['command']}`.*\n"
+    )
