@@ -33,8 +33,17 @@ def _tick_us(make, kernel: bool, repeat: int = 3) -> float:
     return 1e6 * best / round(plant.settle_time / plant.dt)
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
+    import argparse
+
+    from vqtam.report.perf_docs import add_update_docs, check_update_docs, publish
     from vqtam.robot import DynamicArm, DynamicPuma
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_update_docs(parser, "dynamic")
+    args = parser.parse_args(argv)
+    check_update_docs(args)
+    start = time.perf_counter()
 
     rows = [
         ("PUMA 560, computed torque, 2 kg, friction",
@@ -46,9 +55,22 @@ def main() -> None:
     ]  # fmt: skip
     print(f"load average {os.getloadavg()[0]:.2f} (1 min); CPU us per 1 kHz tick, best of 3")
     print(f"{'arm':44s} {'ratio':>7s} {'toolbox (us)':>13s} {'kernel (us)':>12s}")
+    table = []
     for name, make in rows:
         old, new = _tick_us(make, False), _tick_us(make, True)
         print(f"{name:44s} {old / new:7.1f} {old:13.1f} {new:12.1f}")
+        table.append((name, f"{old / new:.1f}", f"{old:.1f}", f"{new:.1f}"))
+    publish(
+        args,
+        "dynamic",
+        "benchmarks/bench_dynamic.py",
+        argv,
+        table,
+        head=("arm", "ratio", "toolbox (us)", "kernel (us)"),
+        notes=["CPU us per 1 kHz tick (time.process_time), best of 3 moves"],
+        wall_s=time.perf_counter() - start,
+        versions={"numpy": np.__version__},
+    )
 
 
 if __name__ == "__main__":

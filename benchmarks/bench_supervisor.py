@@ -132,11 +132,16 @@ def per_step_us(path: np.ndarray, mode: str, repeats: int) -> tuple[float, float
     return 1e6 * float(np.median(times)), 1e6 * cpu / len(times)
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
+    from vqtam.report.perf_docs import add_update_docs, check_update_docs, publish
+
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer repeats")
     parser.add_argument("--wall", action="store_true", help="wall clock, not CPU time")
-    args = parser.parse_args()
+    add_update_docs(parser, "supervisor")
+    args = parser.parse_args(argv)
+    check_update_docs(args)
+    start = time.perf_counter()
     global CLOCK
     CLOCK = time.perf_counter if args.wall else time.thread_time
     eight = get_eight("vertical_gerono")
@@ -179,6 +184,25 @@ def main() -> None:
             f"{label:45s} {path:8s} {us / peer:7.2f}x {us / skeleton:8.2f}x {us:8.1f} {cpu:7.1f}"
         )
     print("target: <= 50 us per control step at 1 kHz (the default mesh row at 1 kHz)")
+    clock = "wall clock" if args.wall else "CPU time of this thread"
+    publish(
+        args,
+        "supervisor",
+        "benchmarks/bench_supervisor.py",
+        argv,
+        [
+            (label, path, f"{us / peer:.2f}x", f"{us / skeleton:.2f}x", f"{us:.1f}", f"{cpu:.1f}")
+            for label, us, cpu, path in timed
+        ],
+        head=("check", "path", "/issue 9", "/skeleton", "us/step", "CPU us"),
+        notes=[
+            f"3 obstacles, median over the path ({clock}); load {load0:.1f} -> {load:.1f} "
+            f"during the rows, CPU/wall {busy:.2f}",
+            "target: <= 50 us per control step at 1 kHz (the default mesh row at 1 kHz)",
+        ],
+        wall_s=time.perf_counter() - start,
+        versions={"numpy": np.__version__},
+    )
 
 
 if __name__ == "__main__":

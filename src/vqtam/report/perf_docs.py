@@ -16,7 +16,15 @@ compared with a fresh run (a test could only fail on a busy machine).
 
 from __future__ import annotations
 
-__all__ = ["BLOCK_NAMES", "HEAD", "render", "store_run"]
+__all__ = [
+    "BLOCK_NAMES",
+    "HEAD",
+    "add_update_docs",
+    "check_update_docs",
+    "publish",
+    "render",
+    "store_run",
+]
 
 #: The blocks rendered here (``perf:BENCH`` or ``perf:BENCH.run``).
 BLOCK_NAMES = ("perf:*",)
@@ -61,6 +69,38 @@ def store_run(root, name: str, command: str, rows, *, head=HEAD, notes=(), **con
         "conditions": {**machine_record(), **conditions},
     }
     return update_family(root, "perf", numbers)
+
+
+def add_update_docs(parser, name: str) -> None:
+    """Give a benchmark's ``argparse`` parser the ``--update-docs ROOT`` option (block
+    ``perf:NAME``)."""
+    parser.add_argument(
+        "--update-docs",
+        metavar="ROOT",
+        help=f"store the table in ROOT/docs/perf_numbers.json and rewrite the perf:{name} blocks",
+    )
+
+
+def check_update_docs(args) -> None:
+    """Before the long work: the docs under ``--update-docs`` have balanced perf markers."""
+    if getattr(args, "update_docs", None) is not None:
+        from .docs_blocks import check_markers
+
+        check_markers(args.update_docs, ["perf"])
+
+
+def publish(args, name: str, script: str, argv, rows, **kwargs) -> None:
+    """Store a benchmark's run when ``--update-docs`` was given (:func:`store_run`) and print
+    the files rewritten; ``script`` is its path from the repository root, ``argv`` its
+    arguments (None: ``sys.argv[1:]``)."""
+    if getattr(args, "update_docs", None) is None:
+        return
+    import sys
+
+    words = list(sys.argv[1:] if argv is None else argv)
+    command = " ".join(["python", script, *words])
+    for p in store_run(args.update_docs, name, command, rows, **kwargs):
+        print(f"docs: rewrote {p}")
 
 
 def _table(rows: list[list[str]], head=HEAD) -> str:
