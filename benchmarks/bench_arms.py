@@ -22,7 +22,9 @@ from vqtam.robot.paths.eights import _shapes, _solve
 
 
 def _step_us(robot: str, seconds: float) -> float:
-    plant = DynamicArm(robot, settle_time=seconds)
+    # the UR models carry no torque limits: run unlimited, as asked (Puma560/Panda: their own)
+    lim = None if robot.startswith("UR") else "auto"
+    plant = DynamicArm(robot, settle_time=seconds, torque_limits=lim)
     q0 = plant.read().q
     t0 = time.process_time()
     plant.command(q0 + 0.1)

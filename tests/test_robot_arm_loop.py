@@ -31,10 +31,14 @@ def nrmse_deg(desired, actual):
     return float(np.rad2deg(vqtam.nrmse(desired, actual)))
 
 
+_LIMITS = {"Panda": "auto", "UR5": None}
+
+
 def _plant(kind, robot, q0, seed=0):
     if kind == "kinematic":
         return KinematicArm(robot, tracking_std_deg=0.5, random_state=seed, q0=q0)
-    return DynamicArm(robot, settle_time=0.3, q0=q0)  # short settles keep the test fast
+    # short settles keep the test fast; the UR5's model has no torque limits: none, explicitly
+    return DynamicArm(robot, settle_time=0.3, q0=q0, torque_limits=_LIMITS[robot])
 
 
 @pytest.mark.parametrize("robot", ["Panda", "UR5"])
@@ -45,7 +49,8 @@ def test_memory_two_reproduces_a_placed_eight_within_one_degree(robot, kind):
     model = vqtam.TrajectoryModel(memory=2, random_state=0).fit(taught, cyclic=True)
     plant = _plant(kind, robot, eight.joints[0], seed=10)
     if kind == "dynamic":
-        plant = DynamicArm(robot, settle_time=0.3, payload_kg=1.0, q0=eight.joints[0])
+        plant = DynamicArm(robot, settle_time=0.3, payload_kg=1.0, q0=eight.joints[0],
+                           torque_limits=_LIMITS[robot])  # fmt: skip
     log = reproduce(model, plant, model.start_histories_[0], 8, Supervisor())
     assert log.completed, log.stop_message
     assert log.measured.shape == (8, resolve_arm(robot).n)

@@ -35,21 +35,17 @@ def test_kinematic_puma_gives_the_numbers_it_gave_before():
     assert np.array_equal(states[0], e.joints[0] + rng.normal(0, np.deg2rad(0.5), 6))
 
 
-def _unlimited(plant):
-    plant.torque_limits = None  # the numbers before the motors had torque limits (issue 16)
-    return plant
-
-
 def test_dynamic_puma_gives_the_numbers_it_gave_before():
     e = get_eight("vertical_gerono")
     kw = dict(payload_kg=2.0, mass_error_pct=10, friction=True, settle_time=0.05)
-    states = teach(_unlimited(DynamicPuma(**kw, q0=e.joints[0])), e.joints[:4])
+    states = teach(DynamicPuma(**kw, q0=e.joints[0], torque_limits=None), e.joints[:4])
+    # (torque_limits=None: the numbers before the motors had torque limits, issue 16)
     assert np.allclose(states[-1], _DYNAMIC_LAST, rtol=0, atol=1e-14)
     same = teach(DynamicArm("Puma560", **kw, q0=e.joints[0], torque_limits=None), e.joints[:4])
     assert np.array_equal(states, same)
     limited = teach(DynamicPuma(**kw, q0=e.joints[0]), e.joints[:4])
     assert not np.allclose(limited[-1], _DYNAMIC_LAST, atol=1e-3)  # 50 ms moves saturate
-    p = _unlimited(DynamicPuma(controller="pd_gravity", settle_time=0.03, q0=e.joints[0]))
+    p = DynamicPuma(controller="pd_gravity", settle_time=0.03, q0=e.joints[0], torque_limits=None)
     p.track(np.linspace(e.joints[0], e.joints[1], 20))
     assert np.allclose(p.read().q, _PD_TRACK, rtol=0, atol=1e-14)
 
@@ -79,26 +75,29 @@ def test_a_kinematic_arm_has_the_models_joints_and_limits(name, n):
 
 @pytest.mark.parametrize("name", ["Panda", "UR5"])
 def test_a_dynamic_arm_settles_on_the_setpoint(name):
-    plant = DynamicArm(name, settle_time=0.4)
+    lim = "auto" if name == "Panda" else None  # the UR5's model has no torque limits
+    plant = DynamicArm(name, settle_time=0.4, torque_limits=lim)
     q0 = plant.read().q
     target = q0 + np.deg2rad(8.0) * np.sign(np.arange(plant.n_joints) % 2 - 0.5)
     plant.command(target)
     m = plant.read()
     assert m.q.shape == (plant.n_joints,) and abs(m.timestamp - 0.4) < 1e-9
     assert np.rad2deg(np.abs(m.q - target).max()) < 0.05  # nominal arm: computed torque exact
-    heavy = DynamicArm(name, settle_time=0.4, payload_kg=3.0)
+    heavy = DynamicArm(name, settle_time=0.4, payload_kg=3.0, torque_limits=lim)
     heavy.command(target)
     err = np.rad2deg(np.abs(heavy.read().q - target).max())
     assert 0.05 < err < 5.0  # the unknown payload shows, the controller still tracks
 
 
 def test_the_ur5_gets_rotor_inertia_where_its_model_has_none():
-    plant = DynamicArm("UR5")
+    plant = DynamicArm("UR5", torque_limits=None)  # its model has no torque limits
     assert np.linalg.cond(plant.nominal.inertia(plant.read().q)) < 1e6
     assert all(link.Jm * link.G**2 >= 0.01 - 1e-12 for link in plant.arm.links)
     assert all(link.Jm == 0 for link in resolve_arm("UR5").links)  # the shared model untouched
     with pytest.raises(np.linalg.LinAlgError):
-        DynamicArm("UR5", armature=0.0, settle_time=0.01).command(plant.read().q)
+        DynamicArm("UR5", armature=0.0, settle_time=0.01, torque_limits=None).command(
+            plant.read().q
+        )
 
 
 def test_a_model_object_is_copied_not_changed():
@@ -106,7 +105,8 @@ def test_a_model_object_is_copied_not_changed():
 
     model = UR3()
     masses = [link.m for link in model.links]
-    plant = DynamicArm(model, payload_kg=1.0, mass_error_pct=20, settle_time=0.01)
+    plant = DynamicArm(model, payload_kg=1.0, mass_error_pct=20, settle_time=0.01,
+                       torque_limits=None)  # fmt: skip
     assert plant.robot is model and [link.m for link in model.links] == masses
     assert plant.arm.links[1].m == pytest.approx(1.2 * masses[1])
 

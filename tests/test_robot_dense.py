@@ -59,8 +59,8 @@ def run(model, desired, mode="per_step", laps=2, supervisor="default", **kw):
         supervisor = Supervisor(max_joint_step=1.5 * step + np.deg2rad(0.5))
     if mode == "via_points":
         kw.setdefault("via_period", STRIDE * DT)
-    plant = DynamicPuma(payload_kg=2.0, q0=desired[0])
-    plant.torque_limits = None  # the dense eights (up to 1528 deg/s) are beyond its motors
+    # torque_limits=None: the dense eights (up to 1528 deg/s) are beyond its motors
+    plant = DynamicPuma(payload_kg=2.0, q0=desired[0], torque_limits=None)
     n = laps * (len(desired) - 1)
     return reproduce_dense(
         model,

@@ -93,8 +93,8 @@ def test_dense_mode_one_control_step_per_command_and_trace():
 
 
 def test_divergence_is_an_error_not_garbage():
-    p = DynamicPuma(gains=(1e9, 0.0), settle_time=0.05)
-    p.torque_limits = None  # the motors' limits would keep it bounded (next test)
+    # torque_limits=None: the motors' limits would keep it bounded (next test)
+    p = DynamicPuma(gains=(1e9, 0.0), settle_time=0.05, torque_limits=None)
     with pytest.raises(FloatingPointError, match="diverged"):
         p.command(p.read().q + 0.1)
 
@@ -153,8 +153,8 @@ def test_track_with_feedforward_follows_a_fast_reference():
     tr = jtraj(q0, q0 + np.deg2rad([20, -15, 20, 25, -20, 30]), np.arange(1, 101) * 1e-3)
     errs = []
     for ff in (True, False):
-        p = DynamicPuma(record=True)
-        p.torque_limits = None  # 560 deg/s in 0.1 s is far beyond the PUMA's motors
+        # torque_limits=None: 560 deg/s in 0.1 s is far beyond the PUMA's motors
+        p = DynamicPuma(record=True, torque_limits=None)
         p.track(tr.q, tr.qd if ff else None, tr.qdd if ff else None)
         errs.append(np.rad2deg(np.abs(p.trace[-1] - tr.q).max()))
         assert len(p.trace[-1]) == 100 and p.sim_time == pytest.approx(0.1)

@@ -29,7 +29,9 @@ URDFS = {
 @pytest.mark.parametrize("name", sorted(URDFS))
 def test_rtb_datas_own_urdfs_load(name):
     path, n = URDFS[name]
-    plant = plant_from_file(path)
+    with pytest.raises(ValueError, match=f"'{name}' has no usable torque limits.*effort: 0, 0"):
+        plant_from_file(path)  # their URDFs say effort="0": a placeholder, refused
+    plant = plant_from_file(path, torque_limits=None)  # no limits, asked for explicitly
     assert plant.n_joints == n and plant.robot_name == name and len(plant.joint_names) == n
     assert plant.robot is not None and plant.robot.n == n  # kinematics for the supervisor
 
@@ -81,6 +83,7 @@ def test_a_file_arm_is_logged_summarised_and_plotted_as_itself(iiwa_model, tmp_p
     log_path = tmp_path / "run.csv"
     argv = ["reproduce", str(iiwa_model), "-o", str(log_path), "--plant", "mujoco"]
     argv += ["--robot-file", str(IIWA), "--steps", "3", "--settle-time", "0.2"]
+    argv += ["--torque-limits", "none"]  # its URDF's effort="0" is a placeholder
     argv += ["--max-speed-deg", ",".join(["90"] * 7)]  # the file arm's 7 joints, not the PUMA's 6
     assert main(argv) == 0
     out = capsys.readouterr().out

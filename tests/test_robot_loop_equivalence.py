@@ -84,8 +84,8 @@ def run_sparse(name):
         return reproduce(Slow(m2), KinematicPuma(0.5, random_state=5), h, 10, Supervisor())
     taught = teach(DynamicPuma(q0=EIGHT.joints[0]), EIGHT.joints)
     md = vqtam.TrajectoryModel.paper(memory=2, random_state=0).fit(taught, cyclic=True)
-    plant = DynamicPuma(payload_kg=2.0, q0=EIGHT.joints[0])
-    plant.torque_limits = None  # recorded before the motors had limits (issue 16)
+    # torque_limits=None: recorded before the motors had limits (issue 16)
+    plant = DynamicPuma(payload_kg=2.0, q0=EIGHT.joints[0], torque_limits=None)
     return reproduce(md, plant, md.start_histories_[0], 8, Supervisor())
 
 
@@ -94,9 +94,8 @@ def run_dense(name):
     step = np.abs(np.diff(desired, axis=0)).max(axis=0)
 
     def plant():
-        p = DynamicPuma(payload_kg=2.0, q0=desired[0])
-        p.torque_limits = None  # recorded before the motors had limits (issue 16)
-        return p
+        # torque_limits=None: recorded before the motors had limits (issue 16)
+        return DynamicPuma(payload_kg=2.0, q0=desired[0], torque_limits=None)
 
     if name == "dense_step_mts":
         sup = Supervisor(novelty_threshold=None)

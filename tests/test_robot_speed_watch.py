@@ -140,15 +140,16 @@ def test_the_dynamic_pumas_torque_limits_are_the_cited_ones_and_clip():
 
     plant = dynamic()
     assert np.array_equal(plant.torque_limits, PUMA_TORQUE_LIMITS)
-    unlimited = DynamicPuma(q0=EIGHT.cycle[0], settle_time=0.3)
-    unlimited.torque_limits = None
+    unlimited = DynamicPuma(q0=EIGHT.cycle[0], settle_time=0.3, torque_limits=None)
     run(unlimited, speed=None)
     run(plant, speed=None)
     assert unlimited.saturated_steps == 0 and plant.saturated_steps > 0
 
 
 def test_other_arms_get_no_invented_torque_limits():
-    assert DynamicArm("UR5", settle_time=0.01).torque_limits is None
+    with pytest.raises(ValueError, match="'UR5' has no usable torque limits"):
+        DynamicArm("UR5", settle_time=0.01)
+    assert DynamicArm("UR5", settle_time=0.01, torque_limits=None).torque_limits is None
     assert np.array_equal(DynamicArm("UR5", torque_limits=150.0).torque_limits, [150.0] * 6)
     with pytest.raises(ValueError, match="torque_limits must be 6 positive torques"):
         DynamicArm("UR5", torque_limits=[1, 2, 3, 4, 5, -6])

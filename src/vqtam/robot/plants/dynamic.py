@@ -58,7 +58,8 @@ from .rigid_body import (  # perturbed_*: re-exported, their home before the spl
     perturbed_puma560,
 )
 from .small_solve import solve_small
-from .time_scaling import resolve_torque_limits, stretched_ticks
+from .time_scaling import stretched_ticks
+from .torque_limits import resolve_torque_limits
 
 __all__ = ["CONTROLLERS", "DynamicArm", "DynamicPuma", "perturbed_arm", "perturbed_puma560"]
 
@@ -111,13 +112,15 @@ class DynamicArm(PhysicsPlant):
     armature : float, default=0.01
         Rotor inertia, kg m^2, given to every joint the model leaves without one (arm and
         controller alike; the PUMA 560 has its own on every joint).
-    torque_limits : "auto", array_like of shape (n_joints,) or None, default="auto"
+    torque_limits : "auto", array_like of shape (n_joints,), float or None, default="auto"
         Motor torque limits, N m: the controller's torque is clipped there at every tick and
-        the clipped ticks are counted (``saturated_steps``). ``"auto"``: the PUMA 560's
-        published maxima (:data:`vqtam.robot.plants.mujoco.model.PUMA_TORQUE_LIMITS`, Armstrong,
-        Khatib and Burdick 1986); the toolbox's other models carry none, and none are
-        invented: they run unlimited (``torque_limits`` None, recorded in the log's meta)
-        unless given here.
+        the clipped ticks are counted (``saturated_steps``). ``"auto"``: the model's
+        (:func:`vqtam.robot.plants.torque_limits.model_torque_limits`: the PUMA 560's
+        published maxima, Armstrong, Khatib and Burdick 1986; a URDF's ``effort``; the DH
+        Panda's URDF twin's); an arm whose model has none, or placeholders (0, not finite, the
+        same on every joint), is refused in one line
+        (:class:`~vqtam.robot.plants.torque_limits.TorqueLimitsMissing`) unless they are given
+        here. None: no limits, asked for explicitly (recorded in the log's meta).
 
     Attributes
     ----------
@@ -211,7 +214,7 @@ class DynamicArm(PhysicsPlant):
         self.sim_time = 0.0
         self.wall_time = 0.0
         self.trace: list[np.ndarray] = []
-        self.torque_limits = resolve_torque_limits(torque_limits, self.robot_name, self._n)
+        self.torque_limits = resolve_torque_limits(torque_limits, model, self.robot_name, self._n)
         self.saturated_steps = 0
         self.n_steps = 0
         self._speed_cap: np.ndarray | None = None
@@ -388,6 +391,10 @@ class DynamicPuma(DynamicArm):
     payload_kg, mass_error_pct, inertia_error_pct, friction, controller, bandwidth, damping, \
 gains, dt, settle_time, move_fraction, q0, payload_position, record
         As for :class:`DynamicArm`.
+    torque_limits : "auto", array_like of shape (6,), float or None, default="auto"
+        ``"auto"``: the published maxima :data:`~vqtam.robot.plants.mujoco.model.
+        PUMA_TORQUE_LIMITS` (Armstrong, Khatib and Burdick 1986); explicit limits, N m; or None,
+        no limits (an explicit opt-out, recorded in the log's meta).
     """
 
     def __init__(
@@ -406,6 +413,7 @@ gains, dt, settle_time, move_fraction, q0, payload_position, record
         q0=None,
         payload_position=(0.0, 0.0, 0.0),
         record: bool = False,
+        torque_limits: Any = "auto",
     ) -> None:
         super().__init__(
             "Puma560",
@@ -423,6 +431,7 @@ gains, dt, settle_time, move_fraction, q0, payload_position, record
             q0=q0,
             payload_position=payload_position,
             record=record,
+            torque_limits=torque_limits,
         )
 
     def __repr__(self) -> str:

@@ -5,7 +5,8 @@ the kinematic plant's implied straight line) can stretch it in time when the sup
 ``speed_policy="scale"`` asks (``plant.limit_speed``): the quintic's peak speed is
 :math:`15/8\,|\Delta q_j| / T`, so T grows until it is 90 % of every joint's limit, and on
 the dynamic plant until the nominal model's inverse dynamics along it stay within 90 % of the
-torque limits (:func:`stretched_ticks`). :func:`resolve_torque_limits` gives those limits.
+torque limits (:func:`stretched_ticks`); :func:`vqtam.robot.plants.torque_limits.
+resolve_torque_limits` gives those limits (re-exported here, its home before).
 """
 
 from __future__ import annotations
@@ -14,31 +15,9 @@ from typing import Any
 
 import numpy as np
 
+from .torque_limits import resolve_torque_limits
+
 __all__ = ["resolve_torque_limits", "stretched_ticks"]
-
-
-def resolve_torque_limits(spec: Any, name: str, n: int) -> np.ndarray | None:
-    """The torque limits in force, N m (n,), or None (unlimited).
-
-    ``spec``: ``"auto"`` (the PUMA 560's published maxima for ``name == "Puma560"``, none for
-    any other arm: none are invented), n positive torques (or one for all), or None.
-    """
-    if spec is None:
-        return None
-    if isinstance(spec, str):
-        if spec != "auto":
-            raise ValueError(
-                f"torque_limits must be 'auto', {n} torques (N m) or None, got {spec!r}"
-            )
-        if name != "Puma560":
-            return None
-        from .mujoco.model import PUMA_TORQUE_LIMITS
-
-        return np.array(PUMA_TORQUE_LIMITS, dtype=float)
-    lim = np.broadcast_to(np.asarray(spec, dtype=float), (n,)).copy()
-    if not np.all(np.isfinite(lim)) or np.any(lim <= 0):
-        raise ValueError(f"torque_limits must be {n} positive torques (N m), got {spec!r}")
-    return lim
 
 
 def stretched_ticks(plant: Any, q_from, q_to, n_move: int, qd_max) -> int:

@@ -192,7 +192,10 @@ def plant_from_file(path, *, package_path=(), **params: Any) -> MujocoPlant:
     """A :class:`MujocoPlant` for the arm of a URDF or MJCF file (its own model as nominal).
 
     An MJCF file's actuators must be one torque motor per joint; a file without actuators (a
-    URDF) gets one per joint. ``torque_limits`` (N m, default 100 per joint) clip the servo;
+    URDF) gets one per joint. ``torque_limits`` (N m per joint) clip the servo: ``"auto"``
+    (default) the file's (:func:`~vqtam.robot.plants.mujoco.file_limits.file_torque_limits`: a
+    URDF's ``effort``, an MJCF's actuator ranges), refused in one line when missing or a
+    placeholder (rtb-data's URDFs say ``effort="0"``); explicit values; or None, no limits;
     ``obstacles`` (specs or :class:`~vqtam.robot.plants.obstacles.Obstacle`) and ``clearance`` (m)
     are added as for :class:`MujocoPuma`; the other keyword arguments are
     :class:`MujocoPlant`'s. The file is loaded by
@@ -207,20 +210,25 @@ def plant_from_file(path, *, package_path=(), **params: Any) -> MujocoPlant:
     import mujoco
 
     spec = load_model_file(path, package_path)
-    limits = params.pop("torque_limits", 100.0)
+    limits = params.pop("torque_limits", "auto")
     obstacles = params.pop("obstacles", ())
     clearance = check_real(params.pop("clearance", 0.05), "clearance", low=0.0)
     if obstacles:
         from .geoms import add_obstacles
 
         add_obstacles(spec, obstacles, clearance)
-    if not spec.actuators:
+    added = not spec.actuators
+    if added:  # one torque motor per joint (gain 1, gear 1)
         for j in spec.joints:
             act = spec.add_actuator(name=f"motor_{j.name}", target=j.name)
             act.trntype = mujoco.mjtTrn.mjTRN_JOINT
             act.gainprm[0] = 1.0
     model = spec.compile()
     names = _check_ranges(model, path)
+    limits = _file_limits(limits, path, model, names, str(spec.modelname or Path(path).stem))
+    if added and np.all(np.isfinite(limits)):  # MuJoCo clamps the motors' ctrl there
+        model.actuator_ctrllimited[:] = 1
+        model.actuator_ctrlrange[:] = np.stack([-limits, limits], axis=1)
     nominal = load_model_file(path, package_path)  # the controller's: no obstacles
     if not nominal.actuators:
         for j in nominal.joints:
@@ -242,6 +250,18 @@ def plant_from_file(path, *, package_path=(), **params: Any) -> MujocoPlant:
     plant.joint_names = names
     plant.robot_file = str(Path(path))
     return plant
+
+
+def _file_limits(spec: Any, path, model: Any, names: list[str], name: str) -> np.ndarray:
+    """The torque limits of a file's arm, N m (inf: none, ``torque_limits=None``)."""
+    from ..torque_limits import checked_model_limits, resolve_torque_limits
+    from .file_limits import file_torque_limits
+
+    if spec is None:
+        return np.full(len(names), np.inf)
+    if isinstance(spec, str) and spec == "auto":
+        return checked_model_limits(*file_torque_limits(path, model, names), name)
+    return resolve_torque_limits(spec, None, name, len(names))
 
 
 def _check_ranges(model: Any, path) -> list[str]:
