@@ -8,13 +8,31 @@ Angles in degrees where the option says so (``--...-deg``), kilograms, seconds.
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 
 from .errors import CLIError
 from .supervisor_options import bound
 from .types import finite_float
 
-__all__ = ["add_plant_options", "make_plant_from_args"]
+__all__ = ["add_plant_options", "make_plant_from_args", "torque_limits_arg"]
+
+
+def torque_limits_arg(text: str):
+    """``--torque-limits``: "auto", "none" (None: no limits), or N m per joint (one for all)."""
+    low = text.strip().lower()
+    if low in ("auto", "none"):
+        return None if low == "none" else "auto"
+    try:
+        values = [float(t) for t in text.split(",")]
+    except ValueError:
+        values = []
+    if not values or not all(math.isfinite(v) and v > 0 for v in values):
+        raise argparse.ArgumentTypeError(
+            f"expected 'auto', 'none' or positive torques in N m (T1,...,Tn or one for all), "
+            f"got {text!r}"
+        )
+    return values[0] if len(values) == 1 else values
 
 
 def _plant_kwargs(args: argparse.Namespace, q0) -> dict:
@@ -42,6 +60,7 @@ def _plant_kwargs(args: argparse.Namespace, q0) -> dict:
         "friction": args.friction,
         "controller": args.controller,
         "settle_time": args.settle_time,
+        "torque_limits": getattr(args, "torque_limits", "auto"),
         "q0": q0,
     }
 
@@ -67,8 +86,16 @@ def make_plant_from_args(args: argparse.Namespace, q0):
         return plant_from_file(
             args.robot_file,
             package_path=getattr(args, "package_path", None) or (),
+            torque_limits=getattr(args, "torque_limits", "auto"),
             **{k: kw[k] for k in keep},
         )
+    if args.plant != "dynamic" and getattr(args, "torque_limits", "auto") != "auto":
+        raise CLIError(
+            f"--torque-limits is not applied to the {args.plant} plant ("
+            + ("it has no motors" if args.plant == "kinematic" else "the MuJoCo PUMA's are the "
+               "published maxima: scale them with --torque-scale")
+            + "); drop the option"
+        )  # fmt: skip
     return make_plant(args.plant, robot=args.robot, **_plant_kwargs(args, q0))
 
 
@@ -119,6 +146,15 @@ def add_plant_options(p: argparse.ArgumentParser) -> None:
         help="mujoco: torque limits as a fraction of the published PUMA 560 maxima (1)",
     )
     g.add_argument(
+        "--torque-limits",
+        type=torque_limits_arg,
+        default="auto",
+        metavar="auto|none|T1,...,Tn",
+        help="dynamic, --robot-file: motor torque limits, N m per joint (one for all); auto: "
+        "the arm's model's (the PUMA's published maxima, a URDF's effort, an MJCF's actuator "
+        "ranges; an arm with none or placeholders is refused); none: no limits (auto)",
+    )
+    g.add_argument(
         "--robot-file",
         type=Path,
         metavar="FILE",
@@ -136,7 +172,7 @@ def add_plant_options(p: argparse.ArgumentParser) -> None:
         "--tracking-std-deg",
         type=finite_float,
         default=0.5,
-        help="kinematic: tracking error std, degrees (0.5)",
+        help="kinematic: tracking error std, degrees (mm on a prismatic joint) (0.5)",
     )
     g.add_argument(
         "--payload",
@@ -176,5 +212,5 @@ def add_plant_options(p: argparse.ArgumentParser) -> None:
         type=bound("degrees"),
         default=1.5,
         help="mujoco: the drive trips when a joint ends a command (or a control tick) farther "
-        "than this from its setpoint, degrees, or 'off' (1.5)",
+        "than this from its setpoint, degrees (mm on a slide joint), or 'off' (1.5)",
     )

@@ -9,7 +9,9 @@ from the command line::
     vqtam plot run.csv --gif run.gif                        # Fig. 3-style figures
     vqtam teach --robot Panda --via points.csv -o taught.csv  # Cartesian via points
 
-Angles in files are radians; flags that take degrees say so (``--...-deg``).
+Angles in files are radians (metres on a prismatic joint); flags that take degrees say so
+(``--...-deg``) and give a prismatic joint the same number in millimetres
+(:mod:`vqtam.robot.plants.joint_units`); summaries report deg and mm apart.
 """
 
 from __future__ import annotations
@@ -100,12 +102,24 @@ def _cmd_teach(args: argparse.Namespace) -> int:
     except TeachingFault as exc:
         raise CLIError(f"{exc} on the {args.plant} {robot}; nothing was written") from None
     write_trajectory(args.output, states)
-    err = np.rad2deg(np.sqrt(np.mean((states - via) ** 2)))
+    rms = _per_kind(via, states, plant.prismatic, lambda d, r: np.sqrt(np.mean((r - d) ** 2)))
     print(
         f"taught {len(states)} via points of {what} on the {args.plant} {robot} (RMS "
-        f"deviation from the via points {err:.3f} deg); wrote {args.output}"
+        f"deviation from the via points {rms}); wrote {args.output}"
     )
     return 0
+
+
+def _per_kind(desired, got, prismatic, metric) -> str:
+    """``metric`` of the revolute joints in deg and of the prismatic ones in mm, never a sum
+    of the two: ``"0.123 deg"`` or ``"0.123 deg (revolute), 0.456 mm (prismatic)"``."""
+    from ..robot.plants.joint_units import per_kind
+
+    d, g = per_kind(desired, prismatic), per_kind(got, prismatic)
+    parts = {k: f"{float(metric(d[k], g[k])):.3f} {k}" for k in d}
+    if len(parts) == 1:
+        return next(iter(parts.values()))
+    return f"{parts['deg']} (revolute), {parts['mm']} (prismatic)"
 
 
 # ---------------------------------------------------------------------------- reproduce
@@ -173,9 +187,12 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         meta.update(robot=robot, robot_file=str(args.robot_file), joints=plant.joint_names)
         if args.package_path:
             meta["package_path"] = [str(p) for p in args.package_path]
-        supervisor = supervisor_from_args(args, obstacles, n_joints)
+        supervisor = supervisor_from_args(args, obstacles, n_joints, plant.prismatic)
     else:
-        supervisor = supervisor_from_args(args, obstacles, n_joints)
+        from ..robot.plants.joint_units import prismatic_joints
+
+        pris = prismatic_joints(resolve_arm(robot), n_joints)
+        supervisor = supervisor_from_args(args, obstacles, n_joints, pris)
         # start the simulated arm at the initial state (reproduce() reports a malformed one,
         # e.g. a model trained on another arm's joints)
         plant = make_plant_from_args(args, start if start.shape == (n_joints,) else None)
@@ -194,9 +211,10 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     )
     if eight is not None and log.n_steps:
         des = eight.desired(log.n_steps, start=0)
+        pris = plant.prismatic
         line += (
-            f"; NRMSE vs {eight.name}: setpoints {np.rad2deg(nrmse(des, log.setpoints)):.3f}"
-            f" deg, measured {np.rad2deg(nrmse(des, log.measured)):.3f} deg"
+            f"; NRMSE vs {eight.name}: setpoints {_per_kind(des, log.setpoints, pris, nrmse)}"
+            f", measured {_per_kind(des, log.measured, pris, nrmse)}"
         )
     per_step = 1e6 * float(np.median(log.model_time + log.supervisor_time)) if log.n_steps else 0
     print(
@@ -259,6 +277,8 @@ def _reproduce_dense(args, model, plant, initial, supervisor, meta, seqs, robot)
 def _saturation(log) -> str:
     """ "; torque at a limit in S of N physics steps" from the log (empty: not counted)."""
     sat, n = log.meta.get("torque_saturated_steps"), log.meta.get("physics_steps")
+    if "torque_limits" in log.meta and log.meta["torque_limits"] is None:
+        return "; no torque limits (--torque-limits none)"
     if sat is None or not n:
         return ""
     return f"; torque at a limit in {sat} of {n} physics steps ({sat / n:.1%})"
@@ -370,13 +390,15 @@ def register(sub) -> None:
         "--limit-margin-deg",
         type=finite_float,
         default=2.0,
-        help="margin inside the joint limits, degrees (2)",
+        help="margin inside the joint limits, degrees (a prismatic joint: the same number in "
+        "mm) (2)",
     )
     s.add_argument(
         "--max-step-deg",
         type=_step_bound,
         default="auto",
-        help="bound on a setpoint step per joint, degrees, 'auto' (from the "
+        help="bound on a setpoint step per joint, degrees (mm on a prismatic joint), 'auto' "
+        "(from the "
         "training data) or 'off' (auto)",
     )
     s.add_argument(

@@ -107,7 +107,8 @@ def add_supervisor_options(s: argparse._ArgumentGroup) -> None:
         type=speeds,
         default="auto",
         metavar="DEG_S",
-        help="joint speed limits, deg/s: one number, one per joint (comma separated), 'puma' "
+        help="joint speed limits, deg/s (mm/s on a prismatic joint): one number, one per "
+        "joint (comma separated), 'puma' "
         "(vqtam.robot.safety.supervisor.PUMA560_JOINT_SPEED), 'auto' (the plant's or its model's "
         "limits; none for the PUMA 560) or 'off' (auto)",
     )
@@ -149,13 +150,15 @@ def add_supervisor_options(s: argparse._ArgumentGroup) -> None:
         "--frozen-motion-deg",
         type=bound("degrees"),
         default=0.5,
-        help="commanded motion since a joint's last change that counts as moving, degrees (0.5)",
+        help="commanded motion since a joint's last change that counts as moving, degrees "
+        "(a prismatic joint: the same number in mm) (0.5)",
     )
     s.add_argument(
         "--max-tracking-error-deg",
         type=bound("degrees"),
         default="off",
-        help="bound on |measured - setpoint| per joint, degrees, or 'off' (off)",
+        help="bound on |measured - setpoint| per joint, degrees (a prismatic joint: the same "
+        "number in mm), or 'off' (off)",
     )
     s.add_argument(
         "--echo-readings",
@@ -176,9 +179,14 @@ def _off(value, scale: float | None = None):
     return float(value) * scale
 
 
-def supervisor_from_args(args: argparse.Namespace, obstacles: list, n_joints: int):
-    """The :class:`~vqtam.robot.Supervisor` of the options (degrees/mm -> radians/metres)."""
+def supervisor_from_args(args: argparse.Namespace, obstacles: list, n_joints: int, prismatic=None):
+    """The :class:`~vqtam.robot.Supervisor` of the options (degrees/mm -> radians/metres).
+
+    A ``--...-deg`` number is the revolute joints' angle; a prismatic joint (``prismatic``,
+    bool per joint) gets the same number in mm (:func:`vqtam.robot.plants.joint_units.
+    per_joint`): one number by the supervisor's rule, a list per joint here."""
     from ..robot import Supervisor
+    from ..robot.plants.joint_units import from_display
     from ..robot.safety.supervisor import PUMA560_JOINT_SPEED
     from .errors import CLIError
 
@@ -194,7 +202,11 @@ def supervisor_from_args(args: argparse.Namespace, obstacles: list, n_joints: in
                 f"--max-speed-deg: expected one number or {n_joints} (one per joint), got "
                 f"{len(speed)}"
             )
-        speed = np.deg2rad(speed if len(speed) > 1 else speed[0])
+        if len(speed) > 1:  # deg/s per revolute joint, mm/s per prismatic one
+            pris = np.zeros(n_joints, bool) if prismatic is None else np.asarray(prismatic)
+            speed = from_display(speed, pris)
+        else:
+            speed = float(np.deg2rad(speed[0]))
     else:
         speed = _off(speed, 1.0)
     spacing = _off(args.sweep_spacing_mm, 1e-3) if args.sweep_spacing_mm is not None else None

@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from ..._validation import check_array
+from ..plants.joint_units import prismatic_joints, to_display
 from .parts import (  # noqa: F401 - _figure: the Agg canvas, for the study's figures
     _ARM_COLOR,
     _DESIRED_COLOR,
@@ -261,7 +262,8 @@ def plot_states(
 
 def plot_log(log: Any, eight: Any = None, *, robot: Any = None, title: str | None = None):
     """A reproduction log: 3-D path (desired vs reproduced, the arm at the last state) and the
-    joint angles (degrees) against the step, with the stop reason.
+    joint values against the step (revolute in degrees; prismatic in mm, on a right-hand axis),
+    with the stop reason.
 
     Parameters
     ----------
@@ -285,22 +287,37 @@ def plot_log(log: Any, eight: Any = None, *, robot: Any = None, title: str | Non
     ax = fig.add_subplot(1, 2, 2)
     steps = np.arange(log.n_steps + 1)
     colors = [f"C{j}" for j in range(log.n_joints)]
+    pris = log_prismatic(log, robot)
+    # revolute joints in degrees on the left axis, prismatic ones in mm on a right one
+    ax_mm = ax.twinx() if pris.any() else None
+    axes = [ax_mm if p else ax for p in pris]
+    traj_d = to_display(np.asarray(traj).reshape(-1, log.n_joints), pris)
     if eight is not None and log.n_steps:
-        des = np.vstack([eight.cycle[:1], eight.desired(log.n_steps)])
+        des = to_display(np.vstack([eight.cycle[:1], eight.desired(log.n_steps)]), pris)
         for j in range(log.n_joints):
-            ax.plot(
-                steps, np.rad2deg(des[:, j]), "o", mfc="none", color=colors[j], ms=7, alpha=0.6
-            )
+            axes[j].plot(steps, des[:, j], "o", mfc="none", color=colors[j], ms=7, alpha=0.6)
+    sp = to_display(log.setpoints, pris) if log.n_steps else None
     for j in range(log.n_joints):
-        ax.plot(
-            steps, np.rad2deg(traj[:, j]), "-", color=colors[j], lw=1.2, label=f"joint {j + 1}"
-        )
-        if log.n_steps:
-            ax.plot(steps[1:], np.rad2deg(log.setpoints[:, j]), "x", color=colors[j], ms=5)
+        label = f"joint {j + 1}" + (" (mm)" if pris[j] else "")
+        axes[j].plot(steps, traj_d[:, j], "-", color=colors[j], lw=1.2, label=label)
+        if sp is not None:
+            axes[j].plot(steps[1:], sp[:, j], "x", color=colors[j], ms=5)
     ax.set_xlabel("step")
-    ax.set_ylabel("joint angle (deg)")
+    ax.set_ylabel("joint angle (deg)" if not pris.all() else "")
+    handles, labels = ax.get_legend_handles_labels()
+    if ax_mm is not None:
+        ax_mm.set_ylabel("prismatic joint (mm)")
+        more = ax_mm.get_legend_handles_labels()
+        handles, labels = handles + more[0], labels + more[1]
     # beside the axes, never on the traces (7 joints fill the whole range of angles)
-    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
+    ax.legend(
+        handles,
+        labels,
+        fontsize=8,
+        loc="upper left",
+        bbox_to_anchor=(1.08 if ax_mm is not None else 1.01, 1.0),
+        frameon=False,
+    )
     ax.set_title(
         "lines: measured, x: setpoints"
         + (", o: desired" if eight is not None else "")
@@ -311,6 +328,15 @@ def plot_log(log: Any, eight: Any = None, *, robot: Any = None, title: str | Non
     if title:
         fig.suptitle(title, fontsize=11)
     return fig
+
+
+def log_prismatic(log: Any, robot: Any = None) -> np.ndarray:
+    """Which joints of a log are prismatic (bool, n_joints): its meta's ``joint_units``
+    (``"m"``), else its arm's (:func:`~vqtam.robot.plants.joint_units.prismatic_joints`)."""
+    units = log.meta.get("joint_units") if isinstance(log.meta, dict) else None
+    if isinstance(units, list) and len(units) == log.n_joints:
+        return np.array([u == "m" for u in units])
+    return prismatic_joints(robot, log.n_joints)
 
 
 def save_figure(fig, path, dpi: float = 120.0) -> Path:

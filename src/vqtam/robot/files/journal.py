@@ -86,7 +86,7 @@ class LogJournal:
             "meta": self.meta,
         }
         self._fh.write(_header(head))
-        self._writer.writerow(_columns(self.n_joints))
+        self._writer.writerow(_columns(self.n_joints, self.meta))
         self._fh.flush()
 
     def append(

@@ -6,6 +6,8 @@ header row and one row per step::
     step, timestamp_s, step_time_s, model_time_s, supervisor_time_s, plant_time_s,
     setpoint1_rad .. setpointN_rad, measured1_rad .. measuredN_rad, ee_x_m, ee_y_m, ee_z_m
 
+(``setpointJ_m``, ``measuredJ_m`` for a prismatic joint J: metres, the meta's ``joint_units``.)
+
 ``.npz``: one array per field plus a JSON metadata entry. Both are written atomically
 (:func:`vqtam.io.atomic_open`); :func:`read_log` checks every field it reads (whole numbers in
 range, strings, shapes) and names the first one that is wrong.
@@ -46,11 +48,23 @@ _VECTOR_FIELDS = ("initial_history", "held_setpoint", "rejected_setpoint", "reje
 MAX_JOINTS = 64
 
 
-def _columns(n_joints: int) -> list[str]:
+def _columns(n_joints: int, meta: dict[str, Any] | None = None) -> list[str]:
+    """The CSV header; a joint's unit is ``rad``, or ``m`` where the log's meta
+    ``joint_units`` says so (a prismatic joint)."""
+    units = _joint_units(n_joints, meta)
     cols = ["step"] + [c for _, c in _SCALAR_COLUMNS]
-    cols += [f"setpoint{j + 1}_rad" for j in range(n_joints)]
-    cols += [f"measured{j + 1}_rad" for j in range(n_joints)]
+    cols += [f"setpoint{j + 1}_{u}" for j, u in enumerate(units)]
+    cols += [f"measured{j + 1}_{u}" for j, u in enumerate(units)]
     return [*cols, "ee_x_m", "ee_y_m", "ee_z_m"]
+
+
+def _joint_units(n_joints: int, meta: dict[str, Any] | None) -> list[str]:
+    """Per joint ``"rad"`` or ``"m"``: the run's ``joint_units`` (written only for an arm with
+    a prismatic joint), else all ``"rad"``."""
+    units = (meta or {}).get("joint_units")
+    if isinstance(units, list) and len(units) == n_joints and set(units) <= {"rad", "m"}:
+        return [str(u) for u in units]
+    return ["rad"] * n_joints
 
 
 def _to_json(a: np.ndarray) -> Any:
@@ -110,7 +124,7 @@ def write_log(log: ReproductionLog, path) -> Path:
         buf = _io.StringIO()
         buf.write(_header(meta))
         writer = csv.writer(buf, lineterminator="\n")
-        writer.writerow(_columns(log.n_joints))
+        writer.writerow(_columns(log.n_joints, log.meta))
         for k in range(log.n_steps):
             writer.writerow(_row(k, _step_values(log, k)))
         with atomic_open(path, "w", encoding="utf-8") as fh:
@@ -248,10 +262,11 @@ def _read_csv_log(path: Path) -> ReproductionLog:
         if header is None:
             raise ValueError(f"{path} has no header row")
         nj = _n_joints(meta, path)
-        if len(header) != len(_columns(0)) + 2 * nj or header != _columns(nj):
+        inner = meta.get("meta") if isinstance(meta.get("meta"), dict) else None
+        expected = _columns(nj, inner)
+        if len(header) != len(_columns(0)) + 2 * nj or header != expected:
             raise ValueError(
-                f"{path}: unexpected columns {shorten(header[:8])}...; expected "
-                f"{_columns(nj)[:8]}..."
+                f"{path}: unexpected columns {shorten(header[:8])}...; expected {expected[:8]}..."
             )
         table = _table(fh, path, len(header))
     arrays: dict[str, np.ndarray] = {}

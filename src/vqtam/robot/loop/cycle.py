@@ -18,6 +18,7 @@ import numpy as np
 
 from ..files import LogJournal, journal_path
 from ..files.log import ReproductionLog
+from ..plants.joint_units import per_kind
 from ..plants.plant import Plant
 from ..safety.supervisor import Stop, Supervisor
 from .end import finish_run
@@ -78,6 +79,9 @@ def _run_info(plant, model, sup, n_ticks, move_to_start, info_head, info_tail, m
         **info_tail,
         **(meta or {}),
     }
+    pris = getattr(sup, "prismatic_", None)
+    if pris is not None and np.any(pris):  # metres on these joints (log columns *_m)
+        info["joint_units"] = ["m" if p else "rad" for p in pris]
     try:
         json.dumps(info)
     except (TypeError, ValueError) as exc:
@@ -105,15 +109,31 @@ def _watchdog_messages(reader: Watchdog, sup: Supervisor) -> tuple[str, str]:
 def _tick_watch(sup: Supervisor, plant: Plant) -> dict:
     """What the plant saw at every control tick, for ``log.meta``: the largest following
     error (rad) and joint speeds (rad/s), and the ticks at a torque limit (None: the plant
-    does not count them)."""
+    does not count them), and the torque limits in force (N m; None: none, as asked)."""
     peak = getattr(sup, "peak_speed_seen_", None)
     sat, n = getattr(plant, "saturated_steps", None), getattr(plant, "n_steps", None)
-    return {
+    out = {
         "max_following_error_seen": float(getattr(sup, "max_following_error_seen_", 0.0)),
         "peak_joint_speed_seen": None if peak is None else np.asarray(peak).tolist(),
         "torque_saturated_steps": None if sat is None else int(sat),
         "physics_steps": None if n is None else int(n),
     }
+    if hasattr(plant, "torque_limits"):  # N m, or None: run without limits, as asked
+        lim = plant.torque_limits
+        out["torque_limits"] = None if lim is None else np.asarray(lim, dtype=float).tolist()
+    return out
+
+
+def _worst(sup: Supervisor, worst: float) -> str:
+    """The largest tracking error for the completed message: deg, or for an arm with a
+    prismatic joint deg (revolute) and mm (prismatic) apart, never one number of both."""
+    pris = getattr(sup, "prismatic_", None)
+    peak = getattr(sup, "tracking_peak_", None)
+    if pris is None or peak is None or not np.any(pris):
+        return f"{np.rad2deg(worst):.3f} deg"
+    kinds = per_kind(peak, pris)
+    parts = [f"{kinds[k].max():.3f} {k}" for k in kinds]
+    return parts[0] if len(parts) == 1 else f"{parts[0]} (revolute), {parts[1]} (prismatic)"
 
 
 def run_loop(**kwargs: Any) -> ReproductionLog:
@@ -278,10 +298,7 @@ def _run_loop(
     info.update(_tick_watch(sup, plant))
     if stop is None:
         # a run that completed is never silent about how far the arm was from its setpoints
-        stop = Stop(
-            "completed",
-            f"{done_message}; largest tracking error {np.rad2deg(worst):.3f} deg",
-        )
+        stop = Stop("completed", f"{done_message}; largest tracking error {_worst(sup, worst)}")
     with signals_deferred():  # a SIGTERM now is delivered once the log is safe
         return finish_run(
             plant=plant,

@@ -18,6 +18,7 @@ import numpy as np
 
 from ..._validation import as_generator, check_real
 from .arms import arm_name, joint_limits, nominal_pose, resolve_arm
+from .joint_units import per_joint
 from .plant import ArmPlant, Measurement, check_reference
 
 __all__ = ["KinematicArm", "KinematicPuma"]
@@ -32,7 +33,8 @@ class KinematicArm(ArmPlant):
         The arm: a name of :data:`vqtam.robot.plants.arms.ARM_NAMES` or a toolbox model.
     tracking_std_deg : float, default=0.5
         Standard deviation of the tracking error of every joint, degrees (the only quantity
-        given in degrees; stored in radians as ``tracking_std``).
+        given in degrees; stored in radians as ``tracking_std``); a prismatic joint gets the
+        same number in millimetres (:func:`vqtam.robot.plants.joint_units.per_joint`).
     random_state : None, int or numpy.random.Generator
         Seed of the tracking error.
     period : float, default=1.0
@@ -68,6 +70,13 @@ class KinematicArm(ArmPlant):
         arm = resolve_arm(robot)
         self.robot_name = arm_name(arm)
         self._set_arm(arm, arm.n, joint_limits(arm))
+        # per joint: the std in rad, and the same number in mm on a prismatic joint
+        # (vqtam.robot.plants.joint_units.per_joint); a scalar for an all-revolute arm
+        self._std = (
+            per_joint(self.tracking_std, self.prismatic)
+            if np.any(self.prismatic)
+            else self.tracking_std
+        )
         self._q = self.validate_setpoint(nominal_pose(self._robot) if q0 is None else q0, "q0")
         self._t = 0.0
         self.n_commands = 0
@@ -94,7 +103,7 @@ class KinematicArm(ArmPlant):
         sp = self.validate_setpoint(setpoint)
         duration = self._duration(self._q, sp)
         if self.tracking_std:
-            self._q = sp + self._rng.normal(0.0, self.tracking_std, self._n)
+            self._q = sp + self._rng.normal(0.0, self._std, self._n)
         else:
             self._q = sp
         self._t += duration
@@ -132,7 +141,7 @@ class KinematicArm(ArmPlant):
         q, _, _ = check_reference(self, q_ref, qd_ref, qdd_ref)
         sp = q[-1].copy()
         if self.tracking_std:
-            sp = sp + self._rng.normal(0.0, self.tracking_std, self._n)
+            sp = sp + self._rng.normal(0.0, self._std, self._n)
         self._q = sp
         self._t += len(q) * self.dt
         self.n_commands += 1

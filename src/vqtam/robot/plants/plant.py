@@ -162,10 +162,13 @@ class Plant(abc.ABC):
             raise ValueError(
                 f"{name} must contain only finite values; joint {bad[0] + 1} is {sp[bad[0]]}"
             )
+        from .joint_units import format_joint, prismatic_joints
+
         j = np.flatnonzero((sp < lo) | (sp > hi))[0]
+        p = bool(prismatic_joints(self, self.n_joints)[j])
         raise ValueError(
-            f"{name} joint {j + 1} = {np.rad2deg(sp[j]):.2f} deg is outside its limits "
-            f"[{np.rad2deg(lo[j]):.1f}, {np.rad2deg(hi[j]):.1f}] deg"
+            f"{name} joint {j + 1} = {format_joint(sp[j], p)} is outside its limits "
+            f"[{format_joint(lo[j], p, 1)}, {format_joint(hi[j], p, 1)}]"
         )
 
 
@@ -180,10 +183,20 @@ class ArmPlant(Plant):
 
         ``qlim`` is kept as given (float64) and made read-only.
         """
+        from .joint_units import prismatic_joints
+
         self._robot = robot
         self._n = int(n_joints)
         self._qlim = qlim
         self._qlim.flags.writeable = False
+        self._prismatic = prismatic_joints(robot, self._n)
+        self._prismatic.flags.writeable = False
+
+    @property
+    def prismatic(self) -> np.ndarray:
+        """Which joints are prismatic (metres inside, mm shown), bool (n_joints,), read-only;
+        the others are revolute (radians inside, degrees shown)."""
+        return self._prismatic
 
     @property
     def n_joints(self) -> int:

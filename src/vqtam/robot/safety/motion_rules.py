@@ -43,17 +43,22 @@ class MotionRules:
         err = np.abs(q - self._last_setpoint)
         worst = int(np.argmax(err))
         self.max_tracking_error_seen_ = max(self.max_tracking_error_seen_, float(err[worst]))
+        peak = getattr(self, "tracking_peak_", None)  # per joint: rad, or m (prismatic)
+        self.tracking_peak_ = err.copy() if peak is None else np.maximum(peak, err)
         ticks = getattr(m, "error_peak", None)
         if ticks is not None:
             ticks = np.abs(np.asarray(ticks, dtype=float))
             self.max_following_error_seen_ = max(self.max_following_error_seen_, ticks.max())
             err = np.maximum(err, ticks)
             worst = int(np.argmax(err))
-        if self.max_tracking_error is not None and err[worst] > self.max_tracking_error:
+        bound = getattr(self, "max_tracking_error_", None)
+        over = np.flatnonzero(err > bound) if bound is not None else ()
+        if len(over):
+            j, p = over[0], self.prismatic_[over[0]]
             return Stop(
                 "tracking",
-                f"measured joint {worst + 1} is {_deg(err[worst])} from its setpoint, above the "
-                f"tracking bound {_deg(self.max_tracking_error)} (the arm cannot follow: "
+                f"measured joint {j + 1} is {_deg(err[j], p)} from its setpoint, above the "
+                f"tracking bound {_deg(bound[j], p)} (the arm cannot follow: "
                 "torque, payload or a blocked joint)",
             )
         stop = self._echo(q)
@@ -72,10 +77,10 @@ class MotionRules:
             speed = np.zeros(self.n_joints_) if peak is None else peak
             if m.qd is not None:
                 speed = np.maximum(speed, np.abs(np.asarray(m.qd, dtype=float)))
-            return speed_stop(speed, self.max_joint_speed_, "measured")
+            return speed_stop(speed, self.max_joint_speed_, "measured", self.prismatic_)
         if self._last_q is not None and ts > self._last_timestamp:
             speed = np.abs(q - self._last_q) / (ts - self._last_timestamp)
-            return speed_stop(speed, self.max_joint_speed_, "measured")
+            return speed_stop(speed, self.max_joint_speed_, "measured", self.prismatic_)
         return None
 
     def _echo(self, q: np.ndarray) -> Stop | None:
@@ -104,13 +109,14 @@ class MotionRules:
         count = np.where(still, self._frozen_count + 1, 0)
         ref = np.where(still, self._frozen_ref, self._last_setpoint)
         moved = np.abs(self._last_setpoint - ref)
-        bad = np.flatnonzero((count >= self.frozen_readings) & (moved > self.frozen_motion))
+        bad = np.flatnonzero((count >= self.frozen_readings) & (moved > self.frozen_motion_))
         if bad.size:
             j = bad[0]
             return Stop(
                 "frozen_measurement",
                 f"measured joint {j + 1} has not changed in {count[j]} readings while it was "
-                f"commanded to move {_deg(moved[j])} (a frozen encoder or a stalled arm)",
+                f"commanded to move {_deg(moved[j], self.prismatic_[j])} (a frozen encoder or a "
+                "stalled arm)",
             )
         self._frozen_count, self._frozen_ref = count, ref
         return None

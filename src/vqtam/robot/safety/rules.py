@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from ..._validation import describe
+from ..plants.joint_units import format_joint
 from ..plants.plant import Measurement
 
 __all__ = ["STOP_REASONS", "Stop", "parse_reading", "resolve_speed", "speed_stop"]
@@ -58,8 +59,9 @@ class Stop:
         return cls("plant_error", f"{where}: {type(exc).__name__}: {exc}")
 
 
-def _deg(x: float) -> str:
-    return f"{np.rad2deg(x):.2f} deg"
+def _deg(x: float, prismatic: Any = False) -> str:
+    """A joint value for a message: rad in deg, or (``prismatic``) m in mm."""
+    return format_joint(x, bool(prismatic))
 
 
 def parse_reading(m: Any, n_joints: int) -> tuple[np.ndarray | None, str | None]:
@@ -121,18 +123,19 @@ def resolve_speed(spec: Any, plant: Any, n_joints: int) -> np.ndarray | None:
     return None
 
 
-def speed_stop(speed: np.ndarray, limit: np.ndarray, what: str) -> Stop | None:
-    """The speed rule: ``speed`` (n_joints,) rad/s of a ``what`` ("setpoint", "measured",
-    "plan": the peak of the motion a plant plans to a setpoint)."""
+def speed_stop(speed: np.ndarray, limit: np.ndarray, what: str, prismatic=None) -> Stop | None:
+    """The speed rule: ``speed`` (n_joints,) rad/s (m/s on ``prismatic`` joints) of a ``what``
+    ("setpoint", "measured", "plan": the peak of the motion a plant plans to a setpoint)."""
     over = np.flatnonzero(speed > limit)
     if not over.size:
         return None
     j = over[0]
+    p = False if prismatic is None else bool(np.asarray(prismatic)[j])
     if what == "plan":
         return Stop(
             "speed",
-            f"the motion to the setpoint would move joint {j + 1} at up to {_deg(speed[j])}/s, "
-            f"above its speed limit {_deg(limit[j])}/s (a setpoint stream faster than the arm "
+            f"the motion to the setpoint would move joint {j + 1} at up to {_deg(speed[j], p)}/s, "
+            f"above its speed limit {_deg(limit[j], p)}/s (a setpoint stream faster than the arm "
             "can follow; speed_policy='scale' / --speed-policy scale stretches it in time)",
         )
     why = (
@@ -142,6 +145,6 @@ def speed_stop(speed: np.ndarray, limit: np.ndarray, what: str) -> Stop | None:
     )
     return Stop(
         "speed",
-        f"{what} joint {j + 1} moves at {_deg(speed[j])}/s, above its speed limit "
-        f"{_deg(limit[j])}/s ({why})",
+        f"{what} joint {j + 1} moves at {_deg(speed[j], p)}/s, above its speed limit "
+        f"{_deg(limit[j], p)}/s ({why})",
     )

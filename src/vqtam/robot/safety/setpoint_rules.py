@@ -38,15 +38,12 @@ class SetpointRules:
         if not bad.size:
             return None
         j = bad[0]
-        side, lim = (
-            ("lower", lo[j] - self.limit_margin)
-            if q[j] < lo[j]
-            else ("upper", hi[j] + self.limit_margin)
-        )
+        margin, p = self.limit_margin_[j], self.prismatic_[j]
+        side, lim = ("lower", lo[j] - margin) if q[j] < lo[j] else ("upper", hi[j] + margin)
         return Stop(
             "joint_limit",
-            f"{what} joint {j + 1} = {_deg(q[j])} is within {_deg(self.limit_margin)} of (or "
-            f"beyond) its {side} limit {_deg(lim)}",
+            f"{what} joint {j + 1} = {_deg(q[j], p)} is within {_deg(margin, p)} of (or "
+            f"beyond) its {side} limit {_deg(lim, p)}",
         )
 
     def _setup_speed(self, plant) -> None:
@@ -126,17 +123,22 @@ class SetpointRules:
                 j = over[0]
                 return Stop(
                     "velocity",
-                    f"setpoint joint {j + 1} moves {_deg(step[j])} in one step, above the bound "
-                    f"{_deg(self.max_joint_step_[j])}",
+                    f"setpoint joint {j + 1} moves {_deg(step[j], self.prismatic_[j])} in one "
+                    f"step, above the bound {_deg(self.max_joint_step_[j], self.prismatic_[j])}",
                 )
         if self.max_joint_speed_ is not None and self.period_ is not None:
             stop = speed_stop(
-                np.abs(sp - self._last_setpoint) / self.period_, self.max_joint_speed_, "setpoint"
+                np.abs(sp - self._last_setpoint) / self.period_,
+                self.max_joint_speed_,
+                "setpoint",
+                self.prismatic_,
             )
             if stop is not None:
                 return stop
         elif getattr(self, "_plan", None) is not None:  # the motion the plant will make
-            stop = speed_stop(self._plan(self._last_setpoint, sp), self.max_joint_speed_, "plan")
+            stop = speed_stop(
+                self._plan(self._last_setpoint, sp), self.max_joint_speed_, "plan", self.prismatic_
+            )
             if stop is not None:
                 return stop
         stop = self.collision(sp, "setpoint", self._last_setpoint)

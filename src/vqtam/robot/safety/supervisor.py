@@ -86,6 +86,7 @@ from typing import Any
 import numpy as np
 
 from ..._validation import check_choice, check_int, check_real
+from ..plants.joint_units import per_joint, prismatic_joints
 from ..plants.obstacles import Obstacle, parse_obstacle
 from .arm_collision import collision_model
 from .motion_rules import MotionRules
@@ -347,22 +348,42 @@ class Supervisor(SetpointRules, MotionRules):
         """
         self.n_joints_ = int(plant.n_joints)
         qlim = check_qlim(plant.qlim, self.n_joints_)  # NaN, inf, empty: refused
+        # joint units: a scalar threshold in rad is X deg on a revolute joint, X mm on a
+        # prismatic one (vqtam.robot.plants.joint_units.per_joint)
+        pris = self.prismatic_ = prismatic_joints(plant, self.n_joints_)
+        self.limit_margin_ = (
+            None if self.limit_margin is None else per_joint(self.limit_margin, pris)
+        )
+        self.frozen_motion_ = per_joint(self.frozen_motion, pris)
+        self.max_tracking_error_ = (
+            None if self.max_tracking_error is None else per_joint(self.max_tracking_error, pris)
+        )
         if self.limit_margin is None:
             self.qlim_ = None
         else:
-            self.qlim_ = np.vstack([qlim[0] + self.limit_margin, qlim[1] - self.limit_margin])
+            self.qlim_ = np.vstack([qlim[0] + self.limit_margin_, qlim[1] - self.limit_margin_])
         wants_self = self.self_collision and self.geometry == "mesh"
         self.robot_ = plant.robot if (self.obstacles or wants_self) else None
         if self.obstacles and self.robot_ is None:
             raise ValueError("collision checks need a kinematic model: plant.robot is None")
+        step = self.max_joint_step
+        if not (step is None or isinstance(step, str)):
+            step = per_joint(step, pris)
         self.max_joint_step_ = resolve_step(
-            self.max_joint_step, model, self.n_joints_, self.velocity_factor, self.velocity_margin
+            step,
+            model,
+            self.n_joints_,
+            self.velocity_factor,
+            per_joint(self.velocity_margin, pris),
         )
         self.novelty_threshold_ = resolve_novelty(
             self.novelty_threshold, model, self.novelty_factor, self.novelty_margin
         )
         self.echo_readings_ = resolve_echo(self.echo_readings, plant)
-        self.max_joint_speed_ = resolve_speed(self.max_joint_speed, plant, self.n_joints_)
+        speed = self.max_joint_speed
+        if not (speed is None or isinstance(speed, str)):
+            speed = per_joint(speed, pris)
+        self.max_joint_speed_ = resolve_speed(speed, plant, self.n_joints_)
         self.period_ = None if period is None else float(period)
         self.skeleton_ = self._collision_model(wants_self)
         self._spacing = (
@@ -375,6 +396,7 @@ class Supervisor(SetpointRules, MotionRules):
         self._frozen_ref = None  # per joint: the setpoint sent with its last measured change
         self._echo_count = 0
         self.max_tracking_error_seen_ = 0.0
+        self.tracking_peak_ = np.zeros(self.n_joints_)
         self.max_following_error_seen_ = 0.0
         self.peak_speed_seen_ = np.zeros(self.n_joints_)
         self._setup_speed(plant)

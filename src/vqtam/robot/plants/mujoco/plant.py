@@ -42,6 +42,7 @@ from typing import Any
 import numpy as np
 
 from ...._validation import as_generator, check_real
+from ..joint_units import format_joint, per_joint, prismatic_joints
 from ..plant import Measurement, PhysicsPlant, check_reference
 from .collision_watch import CollisionWatch, ProtectiveStop
 from .servo import Servo
@@ -107,6 +108,7 @@ class MujocoPlant(Servo, CollisionWatch, PhysicsPlant):
                 f"degrees of freedom and {model.nu} actuators"
             )
         self._set_arm(robot, self._n, np.array(model.jnt_range[: self._n].T, dtype=float))
+        self._prismatic = prismatic_joints(model, self._n)  # slide joints, with or without robot
         self._tau = np.broadcast_to(np.asarray(torque_limits, dtype=float), (self._n,)).copy()
         self._cpr = None if counts_per_rad is None else np.asarray(counts_per_rad, dtype=float)
         self.dt = float(model.opt.timestep)
@@ -144,6 +146,12 @@ class MujocoPlant(Servo, CollisionWatch, PhysicsPlant):
         self.trace: list[np.ndarray] = []
 
     # ------------------------------------------------------------------ Plant
+    @property
+    def torque_limits(self) -> np.ndarray | None:
+        """The motors' torque limits, N m (n_joints,), or None (none: ``torque_limits=None``
+        of :func:`~vqtam.robot.plants.mujoco.puma.plant_from_file`)."""
+        return None if not np.all(np.isfinite(self._tau)) else self._tau.copy()
+
     def reset(self, q) -> None:
         """Place the arm at rest at ``q`` (n_joints,), radians; clears a protective stop."""
         q = self.validate_setpoint(q, "q")
@@ -256,16 +264,23 @@ class MujocoPlant(Servo, CollisionWatch, PhysicsPlant):
         """Trip the drive if a joint is farther than the limit from ``target`` (radians)."""
         lim = self.max_following_error_deg
         err = np.abs(self.data.qpos - target)
-        if lim is None or err.max() <= np.deg2rad(lim):
+        if lim is None:
             return
-        j = int(np.argmax(err))
+        # deg on revolute joints, the same number in mm on slide joints (joint_units.per_joint)
+        bound = per_joint(np.deg2rad(lim), self._prismatic)
+        over = np.flatnonzero(err > bound)
+        if not over.size:
+            return
+        j = int(over[np.argmax(err[over] / bound[over])])
+        p = bool(self._prismatic[j])
         share = (self.saturated_steps - sat0) / n
         self.stopped = "following_error"
         self._hold_here()
         raise ProtectiveStop(
             "following_error",
-            f"joint {j + 1} is {np.rad2deg(err[j]):.2f} deg from its setpoint after {after} "
-            f"(limit {lim:g} deg); a motor was at its torque limit in {share:.0%} of the steps",
+            f"joint {j + 1} is {format_joint(err[j], p)} from its setpoint after {after} "
+            f"(limit {lim:g} {'mm' if p else 'deg'}); a motor was at its torque limit in "
+            f"{share:.0%} of the steps",
         )
 
     def read(self, timeout: float | None = None) -> Measurement:
