@@ -155,3 +155,28 @@ def test_the_cli_teaches_reproduces_and_plots_the_stanford_in_mm(tmp_path, capsy
     )
     (line,) = [ln for ln in ax_mm.get_lines() if ln.get_label() == "joint 3 (mm)"]
     assert 300 < np.min(line.get_ydata()) and np.max(line.get_ydata()) < 1270  # mm, not deg
+
+
+def test_a_mujoco_slide_joints_following_error_is_judged_in_mm(tmp_path):
+    pytest.importorskip("mujoco")
+    from vqtam.robot.plants.mujoco import ProtectiveStop, plant_from_file
+
+    xml = tmp_path / "slider.xml"
+    xml.write_text(
+        """<mujoco model="slider"><option gravity="0 0 0"/><worldbody><body name="a">
+        <joint name="turn" type="hinge" axis="0 0 1" range="-1 1"/>
+        <geom type="box" size="0.1 0.05 0.05" mass="2"/><body name="b">
+        <joint name="slide" type="slide" axis="1 0 0" range="0 0.3"/>
+        <geom type="box" size="0.05 0.05 0.05" mass="1"/></body></body></worldbody>
+        <actuator><motor joint="turn" forcelimited="true" forcerange="-20 20"/>
+        <motor joint="slide" forcelimited="true" forcerange="-50 50"/></actuator></mujoco>"""
+    )
+    plant = plant_from_file(xml, q0=np.array([0.0, 0.1]), max_following_error_deg=1.5)
+    assert np.array_equal(plant.prismatic, [False, True])
+    assert np.array_equal(plant.torque_limits, [20.0, 50.0])  # the MJCF's forcerange
+    target = plant.data.qpos.copy()
+    target[1] += 0.002  # 2 mm: beyond 1.5 mm (as 1.5 deg it was 26 mm and passed)
+    with pytest.raises(
+        ProtectiveStop, match=r"joint 2 is 2.00 mm from its setpoint.*limit 1.5 mm"
+    ):
+        plant._check_following(target, 1, plant.saturated_steps, "the test")
