@@ -180,3 +180,18 @@ def test_a_mujoco_slide_joints_following_error_is_judged_in_mm(tmp_path):
         ProtectiveStop, match=r"joint 2 is 2.00 mm from its setpoint.*limit 1.5 mm"
     ):
         plant._check_following(target, 1, plant.saturated_steps, "the test")
+
+
+def test_ik_paths_step_bound_is_mm_on_the_slider():
+    from vqtam.robot.paths.ik import UnreachableError, ik_path
+    from vqtam.robot.plants.arms import resolve_arm
+
+    model = resolve_arm("Stanford")
+    q0 = np.array([0.2, 0.8, 0.6, 0.3, 0.5, 0.1])
+    q1 = q0 + np.array([0, 0, 0.1, 0, 0, 0])  # the slider 100 mm out, nothing else
+    T = model.fkine(q1)
+    # 60 deg of step is 60 mm on the slider (it was 1.05 m: any slider move passed)
+    with pytest.raises(UnreachableError, match=r"joint 3 would move 100.0 mm .*at most 60 mm"):
+        ik_path("Stanford", [T.t], [T.R], q0=q0)
+    q = ik_path("Stanford", [T.t], [T.R], q0=q0, max_step=np.deg2rad(120.0))
+    assert np.allclose(q[0], q1, atol=1e-5)

@@ -24,6 +24,7 @@ import numpy as np
 
 from ..._validation import check_array, check_real
 from ..plants.arms import arm_name, joint_limits, nominal_pose, resolve_arm
+from ..plants.joint_units import format_joint, per_joint, prismatic_joints
 
 __all__ = ["UnreachableError", "ik_path", "unwrap_angles"]
 
@@ -80,9 +81,11 @@ def ik_path(
         Where the search starts (the state before the first point), radians; default the
         arm's working pose (:func:`vqtam.robot.plants.arms.nominal_pose`).
     limit_margin : float, default=5 deg (in radians)
-        Every state at least this far inside the joint limits.
+        Every state at least this far inside the joint limits (a prismatic joint: the same
+        number in mm, :func:`vqtam.robot.plants.joint_units.per_joint`).
     max_step : float, default=60 deg (in radians)
-        Largest joint move between consecutive states (and from ``q0`` to the first).
+        Largest joint move between consecutive states (and from ``q0`` to the first); a
+        prismatic joint: the same number in mm.
     what : str
         What a point is called in errors ("via point", "state of eight 'saddle_3d'").
     seed : int
@@ -107,7 +110,9 @@ def ik_path(
     limit_margin = check_real(limit_margin, "limit_margin", low=0.0)
     max_step = check_real(max_step, "max_step", low=0.0, low_open=True)
     lo, hi = joint_limits(model)
-    margin = np.minimum(limit_margin, (hi - lo) / 4.0)
+    pris = prismatic_joints(model, model.n)  # margins and steps: X deg, or X mm on a slider
+    margin = np.minimum(per_joint(limit_margin, pris), (hi - lo) / 4.0)
+    step_bound = per_joint(max_step, pris)
     inner_lo, inner_hi = lo + margin, hi - margin
     prev = nominal_pose(model) if q0 is None else check_array(q0, "q0", ndim=1)
     if prev.shape != (model.n,):
@@ -145,19 +150,21 @@ def ik_path(
                 f"{err * 1e3:.2f} mm"
             )
         if bad.size:
-            j = bad[0]
+            j, pj = bad[0], bool(pris[bad[0]])
             raise UnreachableError(
                 f"{where} is out of reach of the {name} within its joint limits: joint {j + 1} "
-                f"would be at {np.rad2deg(q[j]):.1f} deg, limits [{np.rad2deg(lo[j]):.1f}, "
-                f"{np.rad2deg(hi[j]):.1f}] deg with a {np.rad2deg(margin[j]):.0f} deg margin"
+                f"would be at {format_joint(q[j], pj, 1)}, limits [{format_joint(lo[j], pj, 1)}"
+                f", {format_joint(hi[j], pj, 1)}] with a {format_joint(margin[j], pj, 0)} margin"
             )
         jump = np.abs(q - prev)
-        if jump.max() > max_step:
-            j = int(np.argmax(jump))
+        over = np.flatnonzero(jump > step_bound)
+        if over.size:
+            j = int(over[np.argmax(jump[over] / step_bound[over])])
+            pj = bool(pris[j])
             raise UnreachableError(
                 f"{where} is not reachable continuously on the {name}: joint {j + 1} would "
-                f"move {np.rad2deg(jump[j]):.1f} deg from the previous state (at most "
-                f"{np.rad2deg(max_step):.0f} deg)"
+                f"move {format_joint(jump[j], pj, 1)} from the previous state (at most "
+                f"{format_joint(step_bound[j], pj, 0)})"
             )
         out[k] = prev = q
     return out
