@@ -520,6 +520,7 @@ _CORE = {
     "select",
     "selectors",
     "tracemalloc",
+    "xml",  # the standard library's ElementTree: a URDF's joint efforts
     "an",
     "the",
 }
