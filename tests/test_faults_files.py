@@ -253,6 +253,7 @@ csv_text = st.one_of(
 
 @SETTINGS
 @given(text=csv_text)
+@example(text="0")  # headerless and too short: the "no header row" note made the error 2 lines
 def test_csv_trajectories(tmp_path, text):
     path = tmp_path / "t.csv"
     path.write_text(text, encoding="utf-8")

@@ -119,23 +119,29 @@ def model_params(args: argparse.Namespace) -> dict:
     }
 
 
-def read_states(path: Path) -> np.ndarray:
-    """A trajectory file's states; a CSV without a header row is read whole, and said so."""
+def read_states(path: Path, notes: list[str]) -> np.ndarray:
+    """A trajectory file's states; a CSV without a header row is read whole, and said so: the
+    note is appended to ``notes``, which the verb prints once it has succeeded (an error stays
+    one line)."""
     from ..io import csv_has_header, read_trajectory
 
     states, _ = read_trajectory(path)
     if path.suffix.lower() == ".csv" and not csv_has_header(path):
-        print(
-            f"note: {path} has no header row: read all {len(states)} rows as states",
-            file=sys.stderr,
-        )
+        notes.append(f"note: {path} has no header row: read all {len(states)} rows as states")
     return states
+
+
+def print_notes(notes: list[str]) -> None:
+    """The notes of a verb that succeeded, on standard error."""
+    for line in notes:
+        print(line, file=sys.stderr)
 
 
 def _cmd_fit(args: argparse.Namespace) -> int:
     from ..trajectory import TrajectoryModel
 
-    trajectories = [read_states(p) for p in args.trajectories]
+    notes: list[str] = []
+    trajectories = [read_states(p, notes) for p in args.trajectories]
     try:
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always", MapSizeWarning)
@@ -155,6 +161,7 @@ def _cmd_fit(args: argparse.Namespace) -> int:
         f"lag {model.lag_} (history of {model.n_history_} states); quantisation error "
         f"{est.quantization_error_:.3g} (input units); saved {args.output}"
     )
+    print_notes(notes)
     for w in caught:
         if issubclass(w.category, MapSizeWarning):
             print(f"warning: {w.message}", file=sys.stderr)
@@ -168,8 +175,9 @@ def _cmd_rollout(args: argparse.Namespace) -> int:
     model = load(args.model)
     if not isinstance(model, TrajectoryModel):
         raise CLIError(f"{args.model} holds a {type(model).__name__}, not a TrajectoryModel")
+    notes: list[str] = []
     if args.initial is not None:
-        initial = read_states(args.initial)
+        initial = read_states(args.initial, notes)
         rows = getattr(model, "n_history_", model.memory)  # (memory - 1) lag + 1 states
         if initial.shape[0] < rows:
             raise CLIError(
@@ -197,6 +205,7 @@ def _cmd_rollout(args: argparse.Namespace) -> int:
     if args.include_initial:
         path = np.vstack([initial, path])
     write_trajectory(args.output, path)
+    print_notes(notes)
     print(f"wrote {len(path)} states of {model.n_dims_} dims to {args.output}")
     return 0
 
