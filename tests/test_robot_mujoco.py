@@ -174,7 +174,9 @@ def test_ten_kg_payload_trips_the_drive_never_a_silent_completed(eight):
 
 
 def test_saturation_is_counted_and_reported():
-    p = MujocoPuma(torque_scale=0.05)  # 5 % of the published torques cannot hold the arm
+    # 5 % of the published torques cannot hold the arm; 0.3 s, before the sagging arm meets
+    # its own pedestal (a self-collision stop, as MuJoCo's self pairs see it after 0.9 s)
+    p = MujocoPuma(torque_scale=0.05, settle_time=0.3)
     sp = p.read().q + np.deg2rad([20, -15, 20, 25, -20, 30])
     with pytest.raises(ProtectiveStop, match="torque limit in [1-9]") as err:
         p.command(sp)

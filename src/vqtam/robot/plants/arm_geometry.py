@@ -360,7 +360,10 @@ def arm_geometry(robot: Any) -> ArmGeometry:
     ----------
     robot : toolbox robot or str
         A model or a name of :func:`vqtam.robot.plants.arms.resolve_arm`; its name selects the
-        meshes (``Puma560``, ``Panda``); any other revolute arm gets skeleton capsules.
+        meshes (``Puma560``, ``Panda``); the model of a URDF file
+        (:func:`~vqtam.robot.plants.mujoco.packages.toolbox_robot`) gets the file's own
+        ``<collision>`` geoms (:func:`~vqtam.robot.plants.file_geometry.urdf_geometry`); any
+        other revolute arm gets skeleton capsules.
 
     Raises
     ------
@@ -371,6 +374,9 @@ def arm_geometry(robot: Any) -> ArmGeometry:
     from .arms import arm_name, resolve_arm
 
     robot = resolve_arm(robot)
+    own = getattr(robot, "_vqtam_geometry", None)
+    if own is not None:  # a URDF file's model: its own <collision> geoms (file_geometry)
+        return own()
     if not all(getattr(lk, "isrevolute", True) for lk in getattr(robot, "links", ())):
         raise ValueError(
             f"robot {arm_name(robot)!r} has a prismatic joint: the mesh collision model "

@@ -3,6 +3,10 @@
 The obstacles carry ``margin = clearance``, so MuJoCo reports an arm-obstacle pair closer than
 the clearance as a contact; :class:`CollisionWatch` finds it at every physics step and stops
 the arm (:class:`ProtectiveStop`, reason ``"collision"``), braking it where the encoders read.
+The arm's self-collision pairs (the supervisor's, as explicit ``<pair>`` contacts with
+``margin = SELF_MARGIN``, :func:`~vqtam.robot.plants.mujoco.geoms.add_self_pairs`) stop it the
+same way when two of its capsules come within that margin. Contacts the file's own geoms make
+with each other (an MJCF arm) are simulated, not watched.
 """
 
 from __future__ import annotations
@@ -41,7 +45,11 @@ class CollisionWatch:
         self.clearance = float(
             max((model.geom_margin[g] for g in self._obstacle_geoms), default=0)
         )
-        if not self._obstacle_geoms:
+        self._self_pairs = {
+            frozenset((int(a), int(b)))
+            for a, b in zip(model.pair_geom1, model.pair_geom2, strict=True)
+        }
+        if not self._obstacle_geoms and not self._self_pairs:
             model.opt.disableflags |= int(self._mj.mjtDisableBit.mjDSBL_CONTACT)
 
     def _contact(self) -> tuple[float, int, int] | None:
@@ -49,9 +57,12 @@ class CollisionWatch:
         d = self.data
         obs = self._obstacle_geoms
         best = None
+        pairs = self._self_pairs
         for c in d.contact[: d.ncon] if d.ncon else ():
             g1, g2 = int(c.geom1), int(c.geom2)
-            if (g1 in obs) != (g2 in obs) and c.dist < self.clearance:
+            near = (g1 in obs) != (g2 in obs) and c.dist < self.clearance
+            mine = c.dist < self._self_margin and frozenset((g1, g2)) in pairs
+            if near or mine:  # an obstacle within the clearance, a self pair within its margin
                 if best is None or c.dist < best[0]:
                     best = (float(c.dist), g1, g2)
         return best
@@ -66,6 +77,13 @@ class CollisionWatch:
         name = mj.mj_id2name(self.model, mj.mjtObj.mjOBJ_GEOM, arm) or f"geom {arm}"
         oname = mj.mj_id2name(self.model, mj.mjtObj.mjOBJ_GEOM, obs) or f"geom {obs}"
         t_hit = self.sim_time
+        if obs not in self._obstacle_geoms:  # two of the arm's own capsules
+            self._hold_here()
+            raise ProtectiveStop(
+                "collision",
+                f"{name} came within {dist:.4f} m of {oname} of the same arm (self-collision) "
+                f"at t = {t_hit:.3f} s; protective stop, the arm is held",
+            )
         self._hold_here()  # braking: the distance is still watched at every step
         touched = self._touching() or self.min_distance < 0.0
         raise ProtectiveStop(

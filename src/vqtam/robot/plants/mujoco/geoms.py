@@ -20,9 +20,11 @@ __all__ = [
     "ARM_GROUP",
     "COLLISION_GROUP",
     "OBSTACLE_GROUP",
+    "SELF_MARGIN",
     "add_capsules",
     "add_obstacles",
     "add_payload",
+    "add_self_pairs",
     "read_stl",
 ]
 
@@ -98,12 +100,16 @@ def _add_mesh(spec: Any, body: Any, name: str, tri: np.ndarray, T: np.ndarray) -
     )
 
 
-def add_capsules(body: Any, geometry: Any, link: int, T: np.ndarray, moving: bool = True) -> None:
+def add_capsules(
+    body: Any, geometry: Any, link: int, T: np.ndarray, moving: bool = True, index=None
+) -> None:
     """Add the collision capsules of ``link`` (``geometry``: an :class:`~vqtam.robot.
     arm_geometry.ArmGeometry`, capsules in the link's frame) to ``body``, whose frame holds
-    the link's frame at ``T`` (4, 4). ``moving=False`` (the pedestal): no contacts."""
+    the link's frame at ``T`` (4, 4). ``moving=False`` (the pedestal): no contacts with
+    obstacles (its self-collision pairs are explicit, :func:`add_self_pairs`). ``index``:
+    these capsules instead of the link's (a file arm's capsules of one URDF link)."""
     mj = _mujoco()
-    for c in np.flatnonzero(geometry.link == link):
+    for c in np.flatnonzero(geometry.link == link) if index is None else index:
         a = T[:3, :3] @ geometry.p0[c] + T[:3, 3]
         b = T[:3, :3] @ geometry.p1[c] + T[:3, 3]
         kind = mj.mjtGeom.mjGEOM_CAPSULE
@@ -124,6 +130,31 @@ def add_capsules(body: Any, geometry: Any, link: int, T: np.ndarray, moving: boo
             density=0.0,
             **place,
         )
+
+
+#: Metres: a self-collision pair of the arm's capsules closer than this is a contact in
+#: MuJoCo (``margin = gap``: reported, no force before penetration); the supervisor's
+#: smallest self spacing (:meth:`vqtam.robot.safety.arm_collision.ArmCollision.self_spacing`).
+SELF_MARGIN = 1e-3
+
+
+def add_self_pairs(spec: Any, geometry: Any) -> int:
+    """The supervisor's self-collision pairs (``geometry.pairs``) as explicit MuJoCo
+    ``<pair>`` contacts between the capsules ``collision{i}`` and ``collision{j}``.
+
+    Links adjacent in the chain, and pairs built into each other at the reference poses, are
+    not in ``geometry.pairs`` (:mod:`vqtam.robot.plants.arm_geometry`), so they never touch in
+    MuJoCo either: the same pairs, the same capsules, the same verdict. Returns the count.
+    """
+    for i, j in np.asarray(geometry.pairs, dtype=int).reshape(-1, 2):
+        spec.add_pair(
+            name=f"self{i}_{j}",
+            geomname1=f"collision{i}",
+            geomname2=f"collision{j}",
+            margin=SELF_MARGIN,
+            gap=SELF_MARGIN,
+        )
+    return len(geometry.pairs)
 
 
 def add_obstacles(spec: Any, obstacles, clearance: float) -> list[str]:

@@ -18,7 +18,9 @@ and the toolbox's arm are one arm:
 - **geometry**: the link meshes rtb-data ships with the toolbox's DH PUMA
   (``meshes/UNIMATE/puma560/link{0..6}.stl``, in the DH link frames) as visual geoms; the
   collision geoms are the capsules of :func:`vqtam.robot.plants.arm_geometry.arm_geometry` that
-  contain them (the supervisor's collision model). The
+  contain them (the supervisor's collision model), and its self-collision pairs (non-adjacent
+  links) as explicit ``<pair>`` contacts (:func:`~vqtam.robot.plants.mujoco.geoms.
+  add_self_pairs`). The
   ``unimation_puma560_description`` package's ``puma_link*.stl`` (in inches) are placed by a
   URDF whose joint frames do not follow the DH frames (no choice of joint signs and 90-degree
   offsets brings link 3 within 4 cm), so that URDF is not used.
@@ -54,6 +56,7 @@ from .geoms import (
     add_capsules,
     add_obstacles,
     add_payload,
+    add_self_pairs,
     read_stl,
 )
 
@@ -234,6 +237,8 @@ def puma560_spec(
         parent, T_parent = body, F
     for i in range(1, len(robot.links)):  # adjacent links never collide (they share a joint)
         spec.add_exclude(bodyname1=f"link{i}", bodyname2=f"link{i + 1}")
+    if geometry:  # self-collision: the supervisor's pairs of non-adjacent links' capsules
+        add_self_pairs(spec, caps)
     if obstacles:
         add_obstacles(spec, obstacles, float(clearance))
     return spec

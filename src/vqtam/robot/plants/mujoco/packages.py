@@ -15,8 +15,10 @@ A path found nowhere is one ``ValueError`` naming it and where it was looked for
 
 from __future__ import annotations
 
+import functools
 import io
 import re
+import weakref
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -57,11 +59,23 @@ def resolve_packages(path, package_path: Sequence = ()) -> str:
 
 def toolbox_robot(path, package_path: Sequence = ()) -> Any:
     """A roboticstoolbox ``Robot`` of a URDF file (forward kinematics for the supervisor,
-    the log's end-effector path and the figures), its meshes resolved."""
+    the log's end-effector path and the figures), its meshes resolved; its collision
+    geometry (:func:`~vqtam.robot.plants.arm_geometry.arm_geometry`) is the file's own."""
     import roboticstoolbox as rtb
     from roboticstoolbox.models.URDF.URDFRobot import URDF_file
 
-    elinks, name, _ = URDF_file(io.StringIO(resolve_packages(path, package_path)))
+    text = resolve_packages(path, package_path)
+    elinks, name, _ = URDF_file(io.StringIO(text))
     robot = rtb.Robot(elinks, name=name)
     robot._vqtam_file = str(Path(path).resolve())
+    robot._vqtam_geometry = functools.partial(_geometry, weakref.ref(robot), path, text)
     return robot
+
+
+def _geometry(ref: Any, path, text: str) -> Any:
+    """The collision geometry of a URDF file's model: the file's own ``<collision>`` geoms
+    (:func:`~vqtam.robot.plants.file_geometry.urdf_geometry`, which
+    :func:`~vqtam.robot.plants.arm_geometry.arm_geometry` calls for the model)."""
+    from ..file_geometry import urdf_geometry
+
+    return urdf_geometry(ref(), path, text)

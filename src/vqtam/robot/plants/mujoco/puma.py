@@ -192,24 +192,49 @@ def plant_from_file(path, *, package_path=(), **params: Any) -> MujocoPlant:
     """A :class:`MujocoPlant` for the arm of a URDF or MJCF file (its own model as nominal).
 
     An MJCF file's actuators must be one torque motor per joint; a file without actuators (a
-    URDF) gets one per joint. ``torque_limits`` (N m, default 100 per joint) clip the servo;
-    ``obstacles`` (specs or :class:`~vqtam.robot.plants.obstacles.Obstacle`) and ``clearance`` (m)
+    URDF) gets one per joint. Encoders: ``counts_per_rev`` (counts per joint revolution, on
+    the joint: a file gives no gears) quantises every joint as the PUMA's encoders do, with
+    ``encoder_noise_counts`` (default 0.5) of Gaussian noise before rounding; without it the
+    joints are read exactly and a noise is refused (``ValueError``). ``torque_limits`` (N m,
+    default 100 per joint) clip the servo; ``obstacles`` (specs or
+    :class:`~vqtam.robot.plants.obstacles.Obstacle`) and ``clearance`` (m)
     are added as for :class:`MujocoPuma`; the other keyword arguments are
     :class:`MujocoPlant`'s. The file is loaded by
     :func:`~vqtam.robot.plants.mujoco.model.load_model_file` (one-line errors; ``package://`` paths
     resolved from ``package_path`` and the file's folders). Every joint must have a range in
     the file (an MJCF hinge without one would get [0, 0]): a joint without one is refused in
     one line naming it. A URDF's arm also gets its toolbox model (``robot``: the supervisor's
-    collision checks, the log's end-effector path, the figures); an MJCF arm has none.
+    collision checks, the log's end-effector path, the figures) and its collision geometry:
+    the capsules of :func:`~vqtam.robot.plants.file_geometry.urdf_geometry` that cover the
+    file's ``<collision>`` geoms, the same in the supervisor and in the MuJoCo scene
+    (:func:`~vqtam.robot.plants.mujoco.file_scene.use_capsules`; self-collision pairs
+    included). An MJCF arm has no toolbox model: MuJoCo collides its geoms as the file sets
+    them (``contype``/``conaffinity``), and the supervisor has no geometry for it.
 
     The plant's ``robot_name`` is the file's model name, ``joint_names`` its joints'.
     """
     import mujoco
 
     spec = load_model_file(path, package_path)
+    cpr, noise = _encoders(params.pop("counts_per_rev", None), params)
     limits = params.pop("torque_limits", 100.0)
     obstacles = params.pop("obstacles", ())
     clearance = check_real(params.pop("clearance", 0.05), "clearance", low=0.0)
+    robot = params.pop("robot", None)
+    if robot is None and Path(path).suffix.lower() == ".urdf":
+        from .packages import toolbox_robot
+
+        try:
+            robot = toolbox_robot(path, package_path)
+        except Exception:  # kinematics the toolbox cannot read: run without them
+            robot = None
+        if robot is not None and robot.n != len(spec.joints):
+            robot = None
+    if robot is not None and getattr(robot, "_vqtam_file", None):
+        from ..arm_geometry import arm_geometry
+        from .file_scene import use_capsules
+
+        use_capsules(spec, robot, arm_geometry(robot))  # the supervisor's capsules
     if obstacles:
         from .geoms import add_obstacles
 
@@ -227,21 +252,37 @@ def plant_from_file(path, *, package_path=(), **params: Any) -> MujocoPlant:
             act = nominal.add_actuator(name=f"motor_{j.name}", target=j.name)
             act.trntype = mujoco.mjtTrn.mjTRN_JOINT
             act.gainprm[0] = 1.0
-    robot = params.pop("robot", None)
-    if robot is None and Path(path).suffix.lower() == ".urdf":
-        from .packages import toolbox_robot
-
-        try:
-            robot = toolbox_robot(path, package_path)
-        except Exception:  # kinematics the toolbox cannot read: run without them
-            robot = None
-        if robot is not None and robot.n != model.nu:
-            robot = None
-    plant = MujocoPlant(model, nominal.compile(), limits, robot=robot, **params)
+    plant = MujocoPlant(
+        model,
+        nominal.compile(),
+        limits,
+        counts_per_rad=None if cpr is None else np.full(model.nu, cpr / (2 * np.pi)),
+        robot=robot,
+        encoder_noise_counts=noise,
+        **params,
+    )
     plant.robot_name = str(spec.modelname or Path(path).stem)
     plant.joint_names = names
     plant.robot_file = str(Path(path))
     return plant
+
+
+def _encoders(counts_per_rev, params: dict) -> tuple[float | None, float]:
+    """(counts per joint revolution or None, noise in counts) of a file arm's encoders.
+
+    A file says nothing of its encoders: without ``counts_per_rev`` the joints are read
+    exactly, and an encoder noise in counts (which has no size then) is refused.
+    """
+    noise = params.pop("encoder_noise_counts", None)
+    if counts_per_rev is None:
+        if noise:
+            raise ValueError(
+                f"encoder_noise_counts={noise!r} needs counts_per_rev (the file gives no "
+                "encoder resolution); give both, or neither for exact joint readings"
+            )
+        return None, 0.0
+    cpr = check_real(counts_per_rev, "counts_per_rev", low=0.0, low_open=True)
+    return cpr, 0.5 if noise is None else check_real(noise, "encoder_noise_counts", low=0.0)
 
 
 def _check_ranges(model: Any, path) -> list[str]:

@@ -87,7 +87,7 @@ class Servo:
         errors = np.zeros((n, self._n))
         enc, vel = self._enc, self._vel
         qacc, qpos0, qvel0, qfrc = d0.qacc, d0.qpos, d0.qvel, d0.qfrc_inverse
-        watch = bool(self._obstacle_geoms)
+        watch = bool(self._obstacle_geoms or self._self_pairs)
         done = n
         for k in range(n):
             mj.mj_step1(m, d)
@@ -132,7 +132,7 @@ class Servo:
         mj, m, d, d0 = self._mj, self.model, self.data, self._nd
         kp, kd = self._kp, self._kd
         mj.mj_step1(m, d)
-        if self._obstacle_geoms and d.ncon:
+        if (self._obstacle_geoms or self._self_pairs) and d.ncon:
             hit = self._contact()
             if hit is not None:
                 self._stop_for(hit)
