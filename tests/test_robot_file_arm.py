@@ -100,3 +100,15 @@ def test_a_plant_option_the_file_arm_cannot_apply_is_refused(option, iiwa_model,
     err = capsys.readouterr().err
     assert option[0] in err and "not applied to a --robot-file arm" in err
     assert err.count("\n") == 1
+
+
+@pytest.mark.kernels
+def test_an_obstacle_on_a_file_arm_stops_it_on_its_own_geometry(iiwa_model, tmp_path, capsys):
+    log_path = tmp_path / "run.csv"
+    argv = ["reproduce", str(iiwa_model), "-o", str(log_path), "--plant", "mujoco"]
+    argv += ["--robot-file", str(IIWA), "--steps", "3", "--settle-time", "0.2"]
+    argv += ["--obstacle", "box:0.3,-1,0,1,1,2", "--link-radius", "0.02"]  # a wall at x = 0.3
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    assert "stop: collision" in out and "link_" in out  # named by the file's link
+    assert read_log(log_path).stop_reason == "collision"

@@ -10,7 +10,8 @@ Every check on the arm's shape (the supervisor's obstacle and self-collision rul
   ``meshes/FRANKA-EMIKA/Panda/link{0..7}.stl`` and its hand with the fingers both closed and
   fully open). An arm without meshes (the UR models: rtb-data has none) gets capsules of
   radius ``SKELETON_RADIUS`` around its DH skeleton, and is marked ``source="skeleton"``: that is
-  an assumption about its shape, not its shape;
+  an assumption about its shape, not its shape. The model of a ``--robot-file`` URDF gets
+  the file's own ``<collision>`` geoms instead (:mod:`vqtam.robot.plants.file_geometry`);
   The skeleton starts at the shoulder (frame 1), as the old point check did;
 - **how they are covered**: a link's triangles (long ones split until no edge is longer than
   1/16 of the link) are cut into 1 to 4 slabs along the mesh's principal axis; each slab's

@@ -61,6 +61,11 @@ class FileGeometry(ArmGeometry):
         Moving links without collision geometry (they got skeleton capsules).
     reach_ : ndarray, shape (n_joints,)
         R_j of :meth:`reach`, metres.
+
+    ``frame`` and the keys of ``meshes`` (the collision triangles of the meshes and boxes, in
+    that frame) are ``fkine_all`` indices (``link.number``); ``link`` counts the joints between
+    the base and the capsule's link (0: fixed to the base), which is what "adjacent" means for
+    the self-collision pairs.
     """
 
     link_names: tuple = ()

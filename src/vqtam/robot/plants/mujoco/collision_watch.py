@@ -13,6 +13,8 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
+
 __all__ = ["CollisionWatch", "ProtectiveStop"]
 
 
@@ -35,7 +37,8 @@ class CollisionWatch:
     def _watch_obstacles(self, model: Any) -> None:
         """Find the obstacle geoms (contype 0, conaffinity set) and the clearance (m).
 
-        Without obstacles MuJoCo's contact detection is switched off (nothing to watch).
+        Without obstacles and self-collision pairs MuJoCo's contact detection is switched off
+        (nothing to watch).
         """
         self._obstacle_geoms = {
             g
@@ -49,11 +52,13 @@ class CollisionWatch:
             frozenset((int(a), int(b)))
             for a, b in zip(model.pair_geom1, model.pair_geom2, strict=True)
         }
+        self._self_margin = float(np.max(model.pair_margin)) if model.npair else 0.0
         if not self._obstacle_geoms and not self._self_pairs:
             model.opt.disableflags |= int(self._mj.mjtDisableBit.mjDSBL_CONTACT)
 
     def _contact(self) -> tuple[float, int, int] | None:
-        """The closest arm-obstacle contact within the clearance: (distance m, geom, geom)."""
+        """The closest arm-obstacle contact within the clearance, or self-collision pair within
+        its margin: (distance m, geom, geom)."""
         d = self.data
         obs = self._obstacle_geoms
         best = None
