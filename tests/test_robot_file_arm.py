@@ -92,7 +92,16 @@ def test_a_file_arm_is_logged_summarised_and_plotted_as_itself(iiwa_model, tmp_p
     assert (tmp_path / "run.png").stat().st_size > 10_000
 
 
-@pytest.mark.parametrize("option", [["--payload", "2"], ["--friction"], ["--torque-scale", "0.5"]])
+@pytest.mark.parametrize(
+    "option",
+    [
+        ["--payload", "2"],
+        ["--friction"],
+        ["--torque-scale", "0.5"],
+        ["--mass-error-pct", "10"],
+        ["--inertia-error-pct", "10"],
+    ],
+)
 def test_a_plant_option_the_file_arm_cannot_apply_is_refused(option, iiwa_model, tmp_path, capsys):
     argv = ["reproduce", str(iiwa_model), "-o", str(tmp_path / "r.csv"), "--plant", "mujoco"]
     argv += ["--robot-file", str(IIWA), *option]
@@ -112,3 +121,11 @@ def test_an_obstacle_on_a_file_arm_stops_it_on_its_own_geometry(iiwa_model, tmp_
     out = capsys.readouterr().out
     assert "stop: collision" in out and "link_" in out  # named by the file's link
     assert read_log(log_path).stop_reason == "collision"
+
+
+def test_a_robot_name_beside_a_robot_file_is_refused(iiwa_model, tmp_path, capsys):
+    argv = ["reproduce", str(iiwa_model), "-o", str(tmp_path / "r.csv"), "--plant", "mujoco"]
+    argv += ["--robot-file", str(IIWA), "--robot", "Panda"]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "--robot Panda and --robot-file" in err and err.count("\n") == 1

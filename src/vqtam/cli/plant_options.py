@@ -84,6 +84,12 @@ _NOT_FOR_FILES = (
 
 def _refuse_for_file(args: argparse.Namespace) -> None:
     """A plant option the file's arm would drop is one line, never silently ignored."""
+    robot = getattr(args, "robot", "Puma560")
+    if robot != "Puma560":
+        raise CLIError(
+            f"--robot {robot} and --robot-file {args.robot_file} name two arms; the file's arm "
+            "is simulated: drop --robot"
+        )
     for attr, flag, default in _NOT_FOR_FILES:
         if getattr(args, attr, default) != default:
             raise CLIError(

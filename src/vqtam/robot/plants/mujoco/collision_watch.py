@@ -72,11 +72,16 @@ class CollisionWatch:
                     best = (float(c.dist), g1, g2)
         return best
 
+    def _obstacle_hit(self, hit) -> bool:
+        """Whether a hit of :meth:`_contact` is an obstacle's (not a self pair's)."""
+        return hit[1] in self._obstacle_geoms or hit[2] in self._obstacle_geoms
+
     def _stop_for(self, hit) -> None:
         """Protective stop for the contact ``hit``: brake, then raise :class:`ProtectiveStop`."""
         mj = self._mj
         dist, g1, g2 = hit
-        self.min_distance = min(self.min_distance, dist)
+        if self._obstacle_hit(hit):
+            self.min_distance = min(self.min_distance, dist)
         arm, obs = (g2, g1) if g1 in self._obstacle_geoms else (g1, g2)
         self.stopped = "collision"
         name = mj.mj_id2name(self.model, mj.mjtObj.mjOBJ_GEOM, arm) or f"geom {arm}"

@@ -94,7 +94,8 @@ class Servo:
             if watch and d.ncon:
                 hit = self._contact()
                 if hit is not None:
-                    self.min_distance = min(self.min_distance, hit[0])
+                    if self._obstacle_hit(hit):  # min_distance: to the obstacles only
+                        self.min_distance = min(self.min_distance, hit[0])
                     if check:
                         done = k
                         break
