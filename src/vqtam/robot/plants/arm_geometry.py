@@ -377,7 +377,7 @@ def arm_geometry(robot: Any) -> ArmGeometry:
     robot = resolve_arm(robot)
     own = getattr(robot, "_vqtam_geometry", None)
     if own is not None:  # a URDF file's model: its own <collision> geoms (file_geometry)
-        return own()
+        return own(robot)
     if not all(getattr(lk, "isrevolute", True) for lk in getattr(robot, "links", ())):
         raise ValueError(
             f"robot {arm_name(robot)!r} has a prismatic joint: the mesh collision model "

@@ -18,7 +18,6 @@ from __future__ import annotations
 import functools
 import io
 import re
-import weakref
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -68,14 +67,14 @@ def toolbox_robot(path, package_path: Sequence = ()) -> Any:
     elinks, name, _ = URDF_file(io.StringIO(text))
     robot = rtb.Robot(elinks, name=name)
     robot._vqtam_file = str(Path(path).resolve())
-    robot._vqtam_geometry = functools.partial(_geometry, weakref.ref(robot), path, text)
+    robot._vqtam_geometry = functools.partial(_geometry, str(path), text)  # picklable
     return robot
 
 
-def _geometry(ref: Any, path, text: str) -> Any:
+def _geometry(path: str, text: str, robot: Any) -> Any:
     """The collision geometry of a URDF file's model: the file's own ``<collision>`` geoms
     (:func:`~vqtam.robot.plants.file_geometry.urdf_geometry`, which
     :func:`~vqtam.robot.plants.arm_geometry.arm_geometry` calls for the model)."""
     from ..file_geometry import urdf_geometry
 
-    return urdf_geometry(ref(), path, text)
+    return urdf_geometry(robot, path, text)
