@@ -215,7 +215,35 @@ def test_a_ball_on_a_file_arms_link_path_stops_the_run_before_contact():
     log = reproduce(_Replay([a, b, b]), plant, a[None, :], 2, sup)
     assert log.stop_reason == "collision" and "link_7" in log.stop_message
     assert _closest(robot, g, plant.trace, ball) > 0  # stopped before contact
-    assert plant.model.ngeom > 0 and len(plant.trace) < 50  # the motion was never sent
+    moved = np.rad2deg(np.abs(np.vstack(plant.trace)[:, 0] - a[0]).max())
+    assert moved < 1.0  # by the supervisor: the motion was never sent (joint 1 stayed)
+
+
+#: A 1 cm ball on top of the iiwa's link-6 housing half way a -> b (a vertex of its collision
+#: mesh, 8.5 cm from the frame-origin skeleton all along the motion, 37 cm clear at a and b).
+HOUSING_BALL = Sphere((0.74143, 0.02595, 0.44931), 0.01)
+
+
+def test_a_ball_the_old_skeleton_misses_stops_the_file_arm_before_it_is_sent():
+    robot, g = _arm("iiwa")
+    a = np.deg2rad([-40.0, 60.0, 0.0, -60.0, 0.0, 60.0, 0.0])
+    b = np.deg2rad([40.0, 60.0, 0.0, -60.0, 0.0, 60.0, 0.0])
+    ball = HOUSING_BALL
+    for q in (a, b):
+        assert mesh_distance(robot, g, q, np.array(ball.center)) - ball.radius > 0.3
+    kw = {"obstacles": [ball], "clearance": 0.02, "q0": a, "record": True}
+    kw |= {"max_following_error_deg": None, "settle_time": 0.3}
+    # the old model (the skeleton, what a file arm used to get) sends the motion
+    old = plant_from_file(IIWA, **kw)
+    sup = Supervisor(obstacles=[ball], link_radius=0.02, geometry="skeleton")
+    reproduce(_Replay([a, b, b]), old, a[None, :], 2, sup)
+    assert np.rad2deg(np.vstack(old.trace)[:, 0].max() - a[0]) > 20  # it moved on
+    new = plant_from_file(IIWA, **kw)
+    log = reproduce(_Replay([a, b, b]), new, a[None, :], 2, Supervisor(obstacles=[ball],
+                    link_radius=0.02))  # fmt: skip
+    assert log.stop_reason == "collision" and "link_6" in log.stop_message
+    assert np.rad2deg(np.vstack(new.trace)[:, 0].max() - a[0]) < 1.0  # never sent
+    assert _closest(robot, g, new.trace, ball) > 0
 
 
 # ---------------------------------------------------------------------- self-collision
