@@ -10,7 +10,8 @@ Every check on the arm's shape (the supervisor's obstacle and self-collision rul
   ``meshes/FRANKA-EMIKA/Panda/link{0..7}.stl`` and its hand with the fingers both closed and
   fully open). An arm without meshes (the UR models: rtb-data has none) gets capsules of
   radius ``SKELETON_RADIUS`` around its DH skeleton, and is marked ``source="skeleton"``: that is
-  an assumption about its shape, not its shape;
+  an assumption about its shape, not its shape. The model of a ``--robot-file`` URDF gets
+  the file's own ``<collision>`` geoms instead (:mod:`vqtam.robot.plants.file_geometry`);
   The skeleton starts at the shoulder (frame 1), as the old point check did;
 - **how they are covered**: a link's triangles (long ones split until no edge is longer than
   1/16 of the link) are cut into 1 to 4 slabs along the mesh's principal axis; each slab's
@@ -360,7 +361,10 @@ def arm_geometry(robot: Any) -> ArmGeometry:
     ----------
     robot : toolbox robot or str
         A model or a name of :func:`vqtam.robot.plants.arms.resolve_arm`; its name selects the
-        meshes (``Puma560``, ``Panda``); any other revolute arm gets skeleton capsules.
+        meshes (``Puma560``, ``Panda``); the model of a URDF file
+        (:func:`~vqtam.robot.plants.mujoco.packages.toolbox_robot`) gets the file's own
+        ``<collision>`` geoms (:func:`~vqtam.robot.plants.file_geometry.urdf_geometry`); any
+        other revolute arm gets skeleton capsules.
 
     Raises
     ------
@@ -371,6 +375,9 @@ def arm_geometry(robot: Any) -> ArmGeometry:
     from .arms import arm_name, resolve_arm
 
     robot = resolve_arm(robot)
+    own = getattr(robot, "_vqtam_geometry", None)
+    if own is not None:  # a URDF file's model: its own <collision> geoms (file_geometry)
+        return own(robot)
     if not all(getattr(lk, "isrevolute", True) for lk in getattr(robot, "links", ())):
         raise ValueError(
             f"robot {arm_name(robot)!r} has a prismatic joint: the mesh collision model "

@@ -3,11 +3,17 @@
 The obstacles carry ``margin = clearance``, so MuJoCo reports an arm-obstacle pair closer than
 the clearance as a contact; :class:`CollisionWatch` finds it at every physics step and stops
 the arm (:class:`ProtectiveStop`, reason ``"collision"``), braking it where the encoders read.
+The arm's self-collision pairs (the supervisor's, as explicit ``<pair>`` contacts with
+``margin = SELF_MARGIN``, :func:`~vqtam.robot.plants.mujoco.geoms.add_self_pairs`) stop it the
+same way when two of its capsules come within that margin. Contacts the file's own geoms make
+with each other (an MJCF arm) are simulated, not watched.
 """
 
 from __future__ import annotations
 
 from typing import Any
+
+import numpy as np
 
 __all__ = ["CollisionWatch", "ProtectiveStop"]
 
@@ -31,7 +37,8 @@ class CollisionWatch:
     def _watch_obstacles(self, model: Any) -> None:
         """Find the obstacle geoms (contype 0, conaffinity set) and the clearance (m).
 
-        Without obstacles MuJoCo's contact detection is switched off (nothing to watch).
+        Without obstacles and self-collision pairs MuJoCo's contact detection is switched off
+        (nothing to watch).
         """
         self._obstacle_geoms = {
             g
@@ -41,31 +48,52 @@ class CollisionWatch:
         self.clearance = float(
             max((model.geom_margin[g] for g in self._obstacle_geoms), default=0)
         )
-        if not self._obstacle_geoms:
+        self._self_pairs = {
+            frozenset((int(a), int(b)))
+            for a, b in zip(model.pair_geom1, model.pair_geom2, strict=True)
+        }
+        self._self_margin = float(np.max(model.pair_margin)) if model.npair else 0.0
+        if not self._obstacle_geoms and not self._self_pairs:
             model.opt.disableflags |= int(self._mj.mjtDisableBit.mjDSBL_CONTACT)
 
     def _contact(self) -> tuple[float, int, int] | None:
-        """The closest arm-obstacle contact within the clearance: (distance m, geom, geom)."""
+        """The closest arm-obstacle contact within the clearance, or self-collision pair within
+        its margin: (distance m, geom, geom)."""
         d = self.data
         obs = self._obstacle_geoms
         best = None
+        pairs = self._self_pairs
         for c in d.contact[: d.ncon] if d.ncon else ():
             g1, g2 = int(c.geom1), int(c.geom2)
-            if (g1 in obs) != (g2 in obs) and c.dist < self.clearance:
+            near = (g1 in obs) != (g2 in obs) and c.dist < self.clearance
+            mine = c.dist < self._self_margin and frozenset((g1, g2)) in pairs
+            if near or mine:  # an obstacle within the clearance, a self pair within its margin
                 if best is None or c.dist < best[0]:
                     best = (float(c.dist), g1, g2)
         return best
+
+    def _obstacle_hit(self, hit) -> bool:
+        """Whether a hit of :meth:`_contact` is an obstacle's (not a self pair's)."""
+        return hit[1] in self._obstacle_geoms or hit[2] in self._obstacle_geoms
 
     def _stop_for(self, hit) -> None:
         """Protective stop for the contact ``hit``: brake, then raise :class:`ProtectiveStop`."""
         mj = self._mj
         dist, g1, g2 = hit
-        self.min_distance = min(self.min_distance, dist)
+        if self._obstacle_hit(hit):
+            self.min_distance = min(self.min_distance, dist)
         arm, obs = (g2, g1) if g1 in self._obstacle_geoms else (g1, g2)
         self.stopped = "collision"
         name = mj.mj_id2name(self.model, mj.mjtObj.mjOBJ_GEOM, arm) or f"geom {arm}"
         oname = mj.mj_id2name(self.model, mj.mjtObj.mjOBJ_GEOM, obs) or f"geom {obs}"
         t_hit = self.sim_time
+        if obs not in self._obstacle_geoms:  # two of the arm's own capsules
+            self._hold_here()
+            raise ProtectiveStop(
+                "collision",
+                f"{name} came within {dist:.4f} m of {oname} of the same arm (self-collision) "
+                f"at t = {t_hit:.3f} s; protective stop, the arm is held",
+            )
         self._hold_here()  # braking: the distance is still watched at every step
         touched = self._touching() or self.min_distance < 0.0
         raise ProtectiveStop(
