@@ -120,6 +120,7 @@ def test_an_obstacle_on_a_file_arm_stops_it_on_its_own_geometry(iiwa_model, tmp_
     argv = ["reproduce", str(iiwa_model), "-o", str(log_path), "--plant", "mujoco"]
     argv += ["--robot-file", str(IIWA), "--steps", "3", "--settle-time", "0.2"]
     argv += ["--obstacle", "box:0.3,-1,0,1,1,2", "--link-radius", "0.02"]  # a wall at x = 0.3
+    argv += ["--torque-limits", "320,320,176,176,110,40,40"]  # KUKA's data sheet (N m)
     assert main(argv) == 0
     out = capsys.readouterr().out
     assert "stop: collision" in out and "link_" in out  # named by the file's link

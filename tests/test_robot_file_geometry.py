@@ -152,7 +152,7 @@ def test_a_dae_mesh_is_read_in_metres_with_its_node_matrix(tmp_path):
 # ---------------------------------------------------------------------- the MuJoCo scene
 def test_the_mujoco_scene_of_a_file_arm_measures_the_supervisors_distances():
     ball = Sphere((0.4, 0.2, 0.9), 0.05)
-    plant = plant_from_file(IIWA, obstacles=[ball], clearance=0.05)
+    plant = plant_from_file(IIWA, torque_limits=None, obstacles=[ball], clearance=0.05)
     m, d = plant.model, mujoco.MjData(plant.model)
     model = ArmCollision(plant.robot, [ball], 0.05)
     names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, k) for k in range(m.ngeom)]
@@ -209,7 +209,7 @@ def test_a_ball_on_a_file_arms_link_path_stops_the_run_before_contact():
     ball = _tip_ball(robot, g, a, b)
     for q in (a, b):  # clear at both states: only the motion between passes through it
         assert mesh_distance(robot, g, q, np.array(ball.center)) - ball.radius > 0.03
-    plant = plant_from_file(IIWA, obstacles=[ball], clearance=0.02, q0=a, record=True)
+    plant = plant_from_file(IIWA, torque_limits=None, obstacles=[ball], clearance=0.02, q0=a, record=True)
     plant.settle_time = 0.3
     sup = Supervisor(obstacles=[ball], link_radius=0.02)
     log = reproduce(_Replay([a, b, b]), plant, a[None, :], 2, sup)
@@ -234,11 +234,11 @@ def test_a_ball_the_old_skeleton_misses_stops_the_file_arm_before_it_is_sent():
     kw = {"obstacles": [ball], "clearance": 0.02, "q0": a, "record": True}
     kw |= {"max_following_error_deg": None, "settle_time": 0.3}
     # the old model (the skeleton, what a file arm used to get) sends the motion
-    old = plant_from_file(IIWA, **kw)
+    old = plant_from_file(IIWA, torque_limits=None, **kw)
     sup = Supervisor(obstacles=[ball], link_radius=0.02, geometry="skeleton")
     reproduce(_Replay([a, b, b]), old, a[None, :], 2, sup)
     assert np.rad2deg(np.vstack(old.trace)[:, 0].max() - a[0]) > 20  # it moved on
-    new = plant_from_file(IIWA, **kw)
+    new = plant_from_file(IIWA, torque_limits=None, **kw)
     log = reproduce(_Replay([a, b, b]), new, a[None, :], 2, Supervisor(obstacles=[ball],
                     link_radius=0.02))  # fmt: skip
     assert log.stop_reason == "collision" and "link_6" in log.stop_message
@@ -269,7 +269,7 @@ def test_the_supervisor_and_mujoco_agree_on_an_arm_folded_onto_itself(arm):
         folded = np.deg2rad([44.0, 28.0, -214.0, -105.0, 63.0, 220.0])
         free = get_eight("vertical_gerono").cycle[0]
     else:
-        plant = plant_from_file(IIWA)
+        plant = plant_from_file(IIWA, torque_limits=None)
         robot, model, folded = plant.robot, plant.model, FOLDED_IIWA
         free = np.deg2rad([0.0, 30.0, 0.0, -60.0, 0.0, 60.0, 0.0])
     sup = ArmCollision(robot, [], 0.05)
@@ -294,7 +294,7 @@ def test_the_mujoco_plant_stops_a_self_collision_on_its_own():
     from vqtam.robot.plants.mujoco import ProtectiveStop
 
     start = np.deg2rad([0.0, 30.0, 0.0, -60.0, 0.0, 60.0, 0.0])
-    plant = plant_from_file(IIWA, q0=start, settle_time=3.0, max_following_error_deg=None)
+    plant = plant_from_file(IIWA, torque_limits=None, q0=start, settle_time=3.0, max_following_error_deg=None)
     with pytest.raises(ProtectiveStop, match="self-collision") as e:
         plant.command(FOLDED_IIWA)
     assert e.value.stop_reason == "collision"
@@ -305,16 +305,16 @@ def test_the_mujoco_plant_stops_a_self_collision_on_its_own():
 # ---------------------------------------------------------------------- encoders (item 5)
 def test_a_file_arm_gets_encoders_when_given_a_resolution():
     q0 = np.deg2rad([0.03, 30.03, 0.03, -60.03, 0.03, 60.03, 0.03])  # between 0.1-deg counts
-    exact = plant_from_file(IIWA, q0=q0)
+    exact = plant_from_file(IIWA, torque_limits=None, q0=q0)
     assert np.array_equal(exact.read().q, q0)  # no resolution given: read exactly
-    coarse = plant_from_file(IIWA, q0=q0, counts_per_rev=3600, encoder_noise_counts=0.0)
+    coarse = plant_from_file(IIWA, torque_limits=None, q0=q0, counts_per_rev=3600, encoder_noise_counts=0.0)
     counts = coarse.read().q * 3600 / (2 * np.pi)
     assert np.allclose(counts, np.round(counts)) and not np.array_equal(coarse.read().q, q0)
     noisy = [
-        plant_from_file(IIWA, q0=q0, counts_per_rev=3600, random_state=s, encoder_noise_counts=3)
+        plant_from_file(IIWA, torque_limits=None, q0=q0, counts_per_rev=3600, random_state=s, encoder_noise_counts=3)
         for s in (1, 2)
     ]
     assert not np.array_equal(noisy[0].read().q, noisy[1].read().q)  # the noise is drawn
     with pytest.raises(ValueError, match="encoder_noise_counts=0.5 needs counts_per_rev") as e:
-        plant_from_file(IIWA, encoder_noise_counts=0.5)
+        plant_from_file(IIWA, torque_limits=None, encoder_noise_counts=0.5)
     assert "\n" not in str(e.value)

@@ -169,7 +169,7 @@ def plot_path(
                 line.set_alpha(alpha)
             shown.append(_arm_points(q, robot))
     _frame_axes(ax, shown, robot, view)
-    if pts is not None or reproduced is not None:
+    if ax.get_legend_handles_labels()[1]:  # a run with no reproduced point has no label
         ax.legend(loc="upper left", fontsize=8, frameon=False)
     if title:
         ax.set_title(title, fontsize=10)
