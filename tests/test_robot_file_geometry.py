@@ -209,7 +209,9 @@ def test_a_ball_on_a_file_arms_link_path_stops_the_run_before_contact():
     ball = _tip_ball(robot, g, a, b)
     for q in (a, b):  # clear at both states: only the motion between passes through it
         assert mesh_distance(robot, g, q, np.array(ball.center)) - ball.radius > 0.03
-    plant = plant_from_file(IIWA, torque_limits=None, obstacles=[ball], clearance=0.02, q0=a, record=True)
+    plant = plant_from_file(
+        IIWA, torque_limits=None, obstacles=[ball], clearance=0.02, q0=a, record=True
+    )
     plant.settle_time = 0.3
     sup = Supervisor(obstacles=[ball], link_radius=0.02)
     log = reproduce(_Replay([a, b, b]), plant, a[None, :], 2, sup)
@@ -294,7 +296,9 @@ def test_the_mujoco_plant_stops_a_self_collision_on_its_own():
     from vqtam.robot.plants.mujoco import ProtectiveStop
 
     start = np.deg2rad([0.0, 30.0, 0.0, -60.0, 0.0, 60.0, 0.0])
-    plant = plant_from_file(IIWA, torque_limits=None, q0=start, settle_time=3.0, max_following_error_deg=None)
+    plant = plant_from_file(
+        IIWA, torque_limits=None, q0=start, settle_time=3.0, max_following_error_deg=None
+    )
     with pytest.raises(ProtectiveStop, match="self-collision") as e:
         plant.command(FOLDED_IIWA)
     assert e.value.stop_reason == "collision"
@@ -307,11 +311,20 @@ def test_a_file_arm_gets_encoders_when_given_a_resolution():
     q0 = np.deg2rad([0.03, 30.03, 0.03, -60.03, 0.03, 60.03, 0.03])  # between 0.1-deg counts
     exact = plant_from_file(IIWA, torque_limits=None, q0=q0)
     assert np.array_equal(exact.read().q, q0)  # no resolution given: read exactly
-    coarse = plant_from_file(IIWA, torque_limits=None, q0=q0, counts_per_rev=3600, encoder_noise_counts=0.0)
+    coarse = plant_from_file(
+        IIWA, torque_limits=None, q0=q0, counts_per_rev=3600, encoder_noise_counts=0.0
+    )
     counts = coarse.read().q * 3600 / (2 * np.pi)
     assert np.allclose(counts, np.round(counts)) and not np.array_equal(coarse.read().q, q0)
     noisy = [
-        plant_from_file(IIWA, torque_limits=None, q0=q0, counts_per_rev=3600, random_state=s, encoder_noise_counts=3)
+        plant_from_file(
+            IIWA,
+            torque_limits=None,
+            q0=q0,
+            counts_per_rev=3600,
+            random_state=s,
+            encoder_noise_counts=3,
+        )
         for s in (1, 2)
     ]
     assert not np.array_equal(noisy[0].read().q, noisy[1].read().q)  # the noise is drawn
