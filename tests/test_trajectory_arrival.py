@@ -114,11 +114,37 @@ def _lasa_final_error(method: str, name: str) -> float:
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["GShape", "Leaf_1", "NShape", "PShape", "Snake"])
 def test_plain_vqtam_no_longer_stalls_on_lasa(name):
-    # before: 19-35 mm from the target (a stall); measured now 0.5-2.3 mm (docs/lfd.md)
-    assert _lasa_final_error("vqtam", name) < 3.0
+    # before: 19-35 mm from the target (a stall); 0.5-2.3 mm with the arrival rules on the
+    # 300-neuron map; the data-sized map the bench now uses ends within 1 mm on all 30
+    assert _lasa_final_error("vqtam", name) < 1.0
 
 
 @pytest.mark.slow
 def test_vqtam_llm_stays_within_reach_on_lshape():
     # before: diverged (a final error of 5e14 mm); measured now 0.16 mm
     assert _lasa_final_error("vqtam-llm", "LShape") < 1.0
+
+
+#: The shapes the arrival rules alone left more than 1 mm from the target on the 300-neuron
+#: map (plain VQTAM: GShape, NShape, Multi_Models_3; VQTAM-LLM: the other five).
+LEFT = ["GShape", "NShape", "Multi_Models_3", "Angle", "Multi_Models_2", "Zshape", "Sine", "Snake"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("method", ["vqtam", "vqtam-llm", "vqtam-ksom"])
+@pytest.mark.parametrize("name", LEFT)
+def test_every_vqtam_output_ends_within_1_mm_on_the_data_sized_map(method, name):
+    # 300 neurons: 1.1-2.3 mm (a goal neuron off the target, circling, arriving late)
+    assert _lasa_final_error(method, name) <= 1.0
+
+
+@pytest.mark.slow
+def test_the_bench_map_draws_no_map_size_warning():
+    from vqtam.lfd.data import load_lasa, resample
+    from vqtam.lfd.methods import make_method
+    from vqtam.sizing import MapSizeWarning
+
+    demos = [resample(p, 100) for p in load_lasa("GShape").positions][:6]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", MapSizeWarning)  # the 300-neuron map warned here
+        make_method("vqtam").fit(demos, random_state=0)

@@ -62,17 +62,15 @@ __all__ = [
 ]
 
 
-#: The VQTAM map used by every VQTAM entry (chosen on a validation split, see docs/lfd.md):
-#: memory 2 on [position, 10 x velocity] states, 300 neurons on a chain, Gaussian
-#: neighbourhood from sigma0 = 150 down to 0, 12000 online iterations (~20 epochs), and
-#: consecutive taps (lag 1), as tuned.
+#: The VQTAM model used by every VQTAM entry: memory 2 on [position, 10 x velocity] states
+#: (chosen on a validation split, see docs/lfd.md) with consecutive taps, and the map sized
+#: from the data as the library's and the CLI's default (``preset="data"``,
+#: :func:`vqtam.sizing.data_sizes`: 2 neurons per training state, sigma0 5, 300 epochs), a map
+#: the model does not warn about (no MapSizeWarning: it has a neuron for every state).
 VQTAM_SETTINGS: dict[str, Any] = {
     "memory": 2,
     "lag": 1,
-    "n_neurons": 300,
-    "neighborhood": "gaussian",
-    "sigma0": 150.0,
-    "n_iter": 12000,
+    "preset": "data",
 }
 
 _P = functools.partial
