@@ -49,6 +49,17 @@ def test_the_stall_rule_only_acts_off_the_goal():
     np.testing.assert_array_equal(held, np.repeat(path[-1:], 10, axis=0))
 
 
+@pytest.mark.parametrize("case", range(15))
+def test_a_coarse_map_ends_exactly_on_the_recorded_goal(case):
+    # a goal neuron's prototype is smoothed by the neighbourhood: before, the rollout held
+    # still on it, off the final state; now it emits the final state it stands for
+    q, model, path = _coarse_path("winner", *CASES[case])
+    goal_neuron = model.winner(np.repeat(q[-1:], model.n_history_, axis=0))
+    assert np.linalg.norm(model.estimator_.weights_out_[goal_neuron] - q[-1]) > 0
+    np.testing.assert_allclose(path[-1], q[-1], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(model.arrival_.goal_state[goal_neuron], q[-1], atol=1e-12)
+
+
 def test_successors_follow_the_training_order():
     # winners 0 0 1 1 2 | 3 3 4 in two sequences; no move crosses from one to the next
     winners = np.array([0, 0, 1, 1, 2, 3, 3, 4])
@@ -76,7 +87,8 @@ def test_an_input_out_of_reach_reads_the_winner_and_a_stall_reads_the_successor(
     w_out = np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]])
     local = SimpleNamespace(weights_out_=w_out, output="llm")
     plain = SimpleNamespace(weights_out_=w_out, output="winner")
-    arrival = Arrival(np.array([1, 2, 2]), np.array([False, False, True]), reach=0.5)
+    goal_state = np.array([[0.0, 0.0], [0.0, 0.0], [2.5, 2.5]])
+    arrival = Arrival(np.array([1, 2, 2]), np.array([False, False, True]), 0.5, goal_state)
     far = arrival.predictor(_Fake([9.0, 9.0], 1, 0.6), local)
     np.testing.assert_array_equal(far(np.array([5.0, 5.0, 5.0, 5.0])), w_out[1])
     near = arrival.predictor(_Fake([9.0, 9.0], 1, 0.4), local)
@@ -84,7 +96,8 @@ def test_an_input_out_of_reach_reads_the_winner_and_a_stall_reads_the_successor(
     stall = arrival.predictor(_Fake([0.0, 0.0], 0, 0.0), plain)
     np.testing.assert_array_equal(stall(np.zeros(4)), w_out[1])  # moves on to neuron 1
     goal = arrival.predictor(_Fake([2.0, 2.0], 2, 0.0), plain)
-    np.testing.assert_array_equal(goal(np.full(4, 2.0)), [2.0, 2.0])  # the goal holds
+    # the goal neuron emits the recorded goal, not its prototype [2, 2]
+    np.testing.assert_array_equal(goal(np.full(4, 2.0)), [2.5, 2.5])
 
 
 def test_cyclic_models_have_no_arrival_rules():

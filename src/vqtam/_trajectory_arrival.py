@@ -1,7 +1,7 @@
 r"""How a rollout of an open trajectory arrives: the map's way on, and the region it knows.
 
 An open trajectory (``cyclic=False``) ends at a goal that the map holds
-(:func:`vqtam.memory.hold_goal`). Two things still kept a free-running rollout from getting
+(:func:`vqtam.memory.hold_goal`). Three things still kept a free-running rollout from getting
 there, and :class:`Arrival` is the cure of each, learned from the training pairs at ``fit``:
 
 **A fixed point away from the goal.** With the winner readout (eq. 10) a neuron i whose
@@ -24,7 +24,14 @@ input to its winner (eq. 6's metric): every input the map was taught lies within
 rollout input farther from its winner than that reads the winner's own output (eq. 10), which
 lies among the training outputs, so the loop comes back into the region it knows.
 
-Both rules only act where the plain closed loop is wrong (a repeated input off the goal, an
+**A goal neuron off the goal.** The neuron that wins a goal window holds the closed loop
+(``hold_goal``), but its prototype is pulled by the neighbourhood towards the states around
+it: on a map coarser than its data it holds still 1-2 mm from the target (LASA's GShape and
+NShape on 300 neurons). The model knows the final states of its demonstrations, as a DMP is
+given its goal: a goal neuron emits the goal it stands for, the mean final state of the
+demonstrations whose goal window it wins, instead of its smoothed prototype.
+
+The rules only act where the plain closed loop is wrong (a repeated input off the goal, an
 input out of reach); cyclic models do not use them, so the paper's eights are unchanged.
 """
 
@@ -80,6 +87,9 @@ class Arrival:
         succ(i): where the training sequences go from neuron i.
     goal : ndarray of bool, shape (n_neurons,)
         Neurons that win a goal window (the final state held, ``hold_goal``).
+    goal_state : ndarray, shape (n_neurons, n_dims)
+        Per goal neuron, the mean final state of the sequences whose goal window it wins
+        (units of the states); zero for the other neurons (never read).
     reach : float
         Largest distance of a training input to its winner, units of the states.
     """
@@ -87,6 +97,7 @@ class Arrival:
     successor: np.ndarray
     goal: np.ndarray
     reach: float
+    goal_state: np.ndarray
 
     @classmethod
     def of(cls, model) -> Arrival | None:
@@ -117,11 +128,16 @@ class Arrival:
         goal_in = np.ascontiguousarray(
             table.training_columns(np.array(goals), np.arange(len(sequences)))
         )
-        goal[np.asarray(estimator._winners(goal_in)[0], dtype=np.int64)] = True
-        return cls(successor, goal, float(np.sqrt(np.max(d2))))
+        goal_winner = np.asarray(estimator._winners(goal_in)[0], dtype=np.int64)
+        goal[goal_winner] = True
+        finals = np.array([s[-1] for s in sequences], dtype=float)
+        goal_state = np.zeros((len(successor), finals.shape[1]))
+        for i in np.unique(goal_winner):
+            goal_state[i] = finals[goal_winner == i].mean(axis=0)
+        return cls(successor, goal, float(np.sqrt(np.max(d2))), goal_state)
 
     def predictor(self, fast, estimator) -> Callable:
-        """``fast.predict`` with both rules, for :func:`vqtam.rollout.rollout_delay_line`.
+        """``fast.predict`` with the three rules, for :func:`vqtam.rollout.rollout_delay_line`.
 
         Parameters
         ----------
@@ -140,7 +156,9 @@ class Arrival:
             i = fast.winner
             if extrapolates and fast.distance > self.reach:
                 y = weights_out[i]
-            if not self.goal[i] and np.array_equal(y, x[:n_dims]):
+            if self.goal[i]:
+                return self.goal_state[i]  # a goal neuron emits the goal it stands for
+            if np.array_equal(y, x[:n_dims]):
                 y = weights_out[self.successor[i]]  # a stall off the goal: move on
             return y
 
