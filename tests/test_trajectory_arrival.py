@@ -49,6 +49,17 @@ def test_the_stall_rule_only_acts_off_the_goal():
     np.testing.assert_array_equal(held, np.repeat(path[-1:], 10, axis=0))
 
 
+@pytest.mark.parametrize("case", range(15))
+def test_a_coarse_map_ends_exactly_on_the_recorded_goal(case):
+    # a goal neuron's prototype is smoothed by the neighbourhood: before, the rollout held
+    # still on it, off the final state; now it emits the final state it stands for
+    q, model, path = _coarse_path("winner", *CASES[case])
+    goal_neuron = model.winner(np.repeat(q[-1:], model.n_history_, axis=0))
+    assert np.linalg.norm(model.estimator_.weights_out_[goal_neuron] - q[-1]) > 0
+    np.testing.assert_allclose(path[-1], q[-1], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(model.arrival_.goal_state[goal_neuron], q[-1], atol=1e-12)
+
+
 def test_successors_follow_the_training_order():
     # winners 0 0 1 1 2 | 3 3 4 in two sequences; no move crosses from one to the next
     winners = np.array([0, 0, 1, 1, 2, 3, 3, 4])
@@ -76,7 +87,8 @@ def test_an_input_out_of_reach_reads_the_winner_and_a_stall_reads_the_successor(
     w_out = np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]])
     local = SimpleNamespace(weights_out_=w_out, output="llm")
     plain = SimpleNamespace(weights_out_=w_out, output="winner")
-    arrival = Arrival(np.array([1, 2, 2]), np.array([False, False, True]), reach=0.5)
+    goal_state = np.array([[0.0, 0.0], [0.0, 0.0], [2.5, 2.5]])
+    arrival = Arrival(np.array([1, 2, 2]), np.array([False, False, True]), 0.5, goal_state)
     far = arrival.predictor(_Fake([9.0, 9.0], 1, 0.6), local)
     np.testing.assert_array_equal(far(np.array([5.0, 5.0, 5.0, 5.0])), w_out[1])
     near = arrival.predictor(_Fake([9.0, 9.0], 1, 0.4), local)
@@ -84,7 +96,8 @@ def test_an_input_out_of_reach_reads_the_winner_and_a_stall_reads_the_successor(
     stall = arrival.predictor(_Fake([0.0, 0.0], 0, 0.0), plain)
     np.testing.assert_array_equal(stall(np.zeros(4)), w_out[1])  # moves on to neuron 1
     goal = arrival.predictor(_Fake([2.0, 2.0], 2, 0.0), plain)
-    np.testing.assert_array_equal(goal(np.full(4, 2.0)), [2.0, 2.0])  # the goal holds
+    # the goal neuron emits the recorded goal, not its prototype [2, 2]
+    np.testing.assert_array_equal(goal(np.full(4, 2.0)), [2.5, 2.5])
 
 
 def test_cyclic_models_have_no_arrival_rules():
@@ -114,11 +127,37 @@ def _lasa_final_error(method: str, name: str) -> float:
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["GShape", "Leaf_1", "NShape", "PShape", "Snake"])
 def test_plain_vqtam_no_longer_stalls_on_lasa(name):
-    # before: 19-35 mm from the target (a stall); measured now 0.5-2.3 mm (docs/lfd.md)
-    assert _lasa_final_error("vqtam", name) < 3.0
+    # before: 19-35 mm from the target (a stall); 0.5-2.3 mm with the arrival rules on the
+    # 300-neuron map; the data-sized map the bench now uses ends within 1 mm on all 30
+    assert _lasa_final_error("vqtam", name) < 1.0
 
 
 @pytest.mark.slow
 def test_vqtam_llm_stays_within_reach_on_lshape():
     # before: diverged (a final error of 5e14 mm); measured now 0.16 mm
     assert _lasa_final_error("vqtam-llm", "LShape") < 1.0
+
+
+#: The shapes the arrival rules alone left more than 1 mm from the target on the 300-neuron
+#: map (plain VQTAM: GShape, NShape, Multi_Models_3; VQTAM-LLM: the other five).
+LEFT = ["GShape", "NShape", "Multi_Models_3", "Angle", "Multi_Models_2", "Zshape", "Sine", "Snake"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("method", ["vqtam", "vqtam-llm", "vqtam-ksom"])
+@pytest.mark.parametrize("name", LEFT)
+def test_every_vqtam_output_ends_within_1_mm_on_the_data_sized_map(method, name):
+    # 300 neurons: 1.1-2.3 mm (a goal neuron off the target, circling, arriving late)
+    assert _lasa_final_error(method, name) <= 1.0
+
+
+@pytest.mark.slow
+def test_the_bench_map_draws_no_map_size_warning():
+    from vqtam.lfd.data import load_lasa, resample
+    from vqtam.lfd.methods import make_method
+    from vqtam.sizing import MapSizeWarning
+
+    demos = [resample(p, 100) for p in load_lasa("GShape").positions][:6]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", MapSizeWarning)  # the 300-neuron map warned here
+        make_method("vqtam").fit(demos, random_state=0)
