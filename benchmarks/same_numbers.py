@@ -7,8 +7,10 @@ Usage::
 Every number, string and list of the two files must be identical, bit for bit, except what a
 run measures of the machine rather than of the robot: wall-clock and CPU times (keys ending in
 ``_s``, ``_ms``, ``_us``, with or without ``_median``, keys with ``seconds``, the whole
-``timings_s`` block, and the budget table's shares of those times, ``*_share_pct``) and the
-``command`` line (its ``--out`` differs). CI runs the quick study
+``timings_s`` block, the budget table's shares of those times, ``*_share_pct``, and the whole
+budget tables, ``budget`` and ``runs_budget``: they also count the trials that compiled numba
+kernels, which depends on the machine's cache, not on the robot) and the ``command`` line (its
+``--out`` differs). CI runs the quick study
 under the default OpenBLAS kernel and under ``OPENBLAS_CORETYPE=Sandybridge`` and compares the
 two with this script (issue 20). Exit status 0 when they agree, 1 with one line per difference
 (at most 40) otherwise, 2 on a usage error.
@@ -22,7 +24,10 @@ import re
 import sys
 from pathlib import Path
 
-_TIMING = re.compile(r"(^|_)(s|ms|us)(_median)?$|_share_pct$|seconds|^timings_s$|^command$")
+_TIMING = re.compile(
+    r"(^|_)(s|ms|us)(_median)?$|_share_pct$|seconds|^timings_s$|^command$"
+    r"|^(runs_)?budget$"
+)
 
 
 def is_timing(key: str) -> bool:

@@ -18,8 +18,17 @@ def test_a_result_that_differs_in_the_last_bit_is_a_difference():
 
 
 def test_times_and_their_shares_are_the_machine_not_the_robot():
-    a = {"budget": [{"cpu_s": 1.0, "cpu_share_pct": 10.0, "wall_share_pct": 9.0, "trials": 80}]}
-    b = {"budget": [{"cpu_s": 2.0, "cpu_share_pct": 12.0, "wall_share_pct": 8.0, "trials": 80}]}
+    a = {"E6": [{"cpu_s": 1.0, "cpu_share_pct": 10.0, "wall_share_pct": 9.0, "trials": 80}]}
+    b = {"E6": [{"cpu_s": 2.0, "cpu_share_pct": 12.0, "wall_share_pct": 8.0, "trials": 80}]}
     assert same_numbers.differences(a, b) == []
-    b["budget"][0]["trials"] = 40  # a count is a result
-    assert same_numbers.differences(a, b) == ["/budget[0]/trials: 80 against 40"]
+    b["E6"][0]["trials"] = 40  # a count is a result
+    assert same_numbers.differences(a, b) == ["/E6[0]/trials: 80 against 40"]
+
+
+def test_the_budget_tables_are_the_machine_not_the_robot():
+    # how many trials paid numba's compilation depends on the machine's cache (seen: 2 vs 3)
+    a = {"tables": {"budget": [{"experiment": "kernels first", "trials": 2}], "runs_budget": [1]}}
+    b = {"tables": {"budget": [{"experiment": "kernels first", "trials": 3}], "runs_budget": []}}
+    assert same_numbers.differences(a, b) == []
+    b["tables"]["E2"] = [{"memory": 2}]  # the robot's tables still count
+    assert same_numbers.differences(a, b) == ["/tables/E2: only in B"]
