@@ -43,11 +43,13 @@ def time_run(args: list[str]) -> tuple[float, float, float, float]:
     with tempfile.TemporaryDirectory(prefix="bench-study-") as tmp:
         load0 = os.getloadavg()[0]
         c0, t0 = _children_cpu(), time.perf_counter()
-        subprocess.run(
+        run = subprocess.run(
             [_vqtam(), "paper", *args, "--out", str(Path(tmp) / "report")],
-            check=True,
-            stdout=subprocess.DEVNULL,
+            capture_output=True,
+            text=True,
         )
+        if run.returncode != 0:
+            raise SystemExit(f"vqtam paper {' '.join(args)} failed:\n{run.stderr[-2000:]}")
         wall, cpu = time.perf_counter() - t0, _children_cpu() - c0
     return wall, cpu, load0, os.getloadavg()[0]
 

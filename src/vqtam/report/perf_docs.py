@@ -125,7 +125,7 @@ def _run(bench: dict) -> str:
     return (
         f"`{bench['command']}` on {t['date']}: {t['cpus']} CPUs ({t['processor']}), load "
         f"average {load} (1/5/15 min){other}, benchmark wall time {t['wall_s']:.1f} s; "
-        f"Python {t['python']}, {versions}.{notes}"
+        f"Python {t['python']}{', ' + versions if versions else ''}.{notes}"
     )
 
 
