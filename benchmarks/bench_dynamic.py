@@ -50,7 +50,8 @@ def main(argv: list[str] | None = None) -> None:
          lambda: DynamicPuma(payload_kg=2.0, friction=True, settle_time=0.5)),
         ("PUMA 560, PD + gravity",
          lambda: DynamicPuma(controller="pd_gravity", settle_time=0.5)),
-        ("UR5 (standard DH)", lambda: DynamicArm("UR5", payload_kg=1.0, settle_time=0.5, torque_limits=None)),
+        ("UR5 (standard DH)",  # no torque limits in its model: declined explicitly
+         lambda: DynamicArm("UR5", payload_kg=1.0, settle_time=0.5, torque_limits=None)),
         ("Panda (modified DH, 7 joints)", lambda: DynamicArm("Panda", settle_time=0.5)),
     ]  # fmt: skip
     print(f"load average {os.getloadavg()[0]:.2f} (1 min); CPU us per 1 kHz tick, best of 3")
