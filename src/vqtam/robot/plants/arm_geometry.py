@@ -39,7 +39,14 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["SKELETON_RADIUS", "ArmGeometry", "arm_geometry", "fit_capsule", "mesh_capsules"]
+__all__ = [
+    "SKELETON_RADIUS",
+    "ArmGeometry",
+    "arm_geometry",
+    "fit_capsule",
+    "mesh_capsules",
+    "self_pairs",
+]
 
 #: Radius of the skeleton capsules of an arm without meshes, metres (an assumption).
 SKELETON_RADIUS = 0.06
@@ -315,10 +322,38 @@ def _overlaps(geom_caps, frames) -> np.ndarray:
     return out
 
 
-@functools.lru_cache(maxsize=16)
-def _cached(name: str, robot: Any) -> ArmGeometry:
+def self_pairs(robot: Any, caps) -> list[tuple[int, int]]:
+    """The capsule pairs checked for self-collision: on links at least two apart (adjacent
+    links touch at their joint), and not already overlapping at the arm's nominal pose or at
+    zero (capsules that cover one housing from two links).
+
+    Parameters
+    ----------
+    robot : roboticstoolbox robot
+    caps : list of tuple
+        Capsules as ``(link, frame, p0, p1, radius, label)``.
+
+    Returns
+    -------
+    list of (int, int)
+        Index pairs ``i < j`` into ``caps``.
+    """
     from .arms import nominal_pose
 
+    link = np.array([c[0] for c in caps], dtype=np.int64)
+    bad = np.zeros((len(caps), len(caps)), dtype=bool)
+    for q in (nominal_pose(robot), np.zeros(int(robot.n))):
+        bad |= _overlaps(caps, _fkine_frames(robot, q))
+    return [
+        (i, j)
+        for i in range(len(caps))
+        for j in range(i + 1, len(caps))
+        if abs(int(link[i]) - int(link[j])) >= 2 and not bad[i, j]
+    ]
+
+
+@functools.lru_cache(maxsize=16)
+def _cached(name: str, robot: Any) -> ArmGeometry:
     meshes = _meshes(name)
     if meshes is not None:
         caps = [
@@ -330,16 +365,8 @@ def _cached(name: str, robot: Any) -> ArmGeometry:
         mesh_tri = {k: v[0] for k, v in meshes.items()}
     else:
         caps, source, mesh_tri = _skeleton_caps(robot), "skeleton", {}
-    link = np.array([c[0] for c in caps])
-    bad = np.zeros((len(caps), len(caps)), dtype=bool)
-    for q in (nominal_pose(robot), np.zeros(int(robot.n))):
-        bad |= _overlaps(caps, _fkine_frames(robot, q))
-    pairs = [
-        (i, j)
-        for i in range(len(caps))
-        for j in range(i + 1, len(caps))
-        if abs(int(link[i]) - int(link[j])) >= 2 and not bad[i, j]
-    ]
+    link = np.array([c[0] for c in caps], dtype=np.int64)
+    pairs = self_pairs(robot, caps)
     return ArmGeometry(
         name=name,
         source=source,

@@ -44,7 +44,7 @@ from typing import Any
 
 import numpy as np
 
-from .arm_geometry import SKELETON_RADIUS, ArmGeometry, fit_capsule, mesh_capsules
+from .arm_geometry import SKELETON_RADIUS, ArmGeometry, fit_capsule, mesh_capsules, self_pairs
 
 __all__ = ["FileGeometry", "read_mesh", "urdf_geometry"]
 
@@ -335,9 +335,6 @@ _CACHE: dict[tuple, FileGeometry] = {}
 
 
 def _build(path: str, text: str, robot: Any) -> FileGeometry:
-    from .arm_geometry import _fkine_frames, _overlaps
-    from .arms import nominal_pose
-
     name = Path(path).name
     for lk in robot.links:
         if lk.isjoint and not lk.isrevolute:
@@ -367,15 +364,7 @@ def _build(path: str, text: str, robot: Any) -> FileGeometry:
             stacklevel=3,
         )
     link = np.array([c[0] for c in caps], dtype=np.int64)
-    bad = np.zeros((len(caps), len(caps)), dtype=bool)
-    for q in (nominal_pose(robot), np.zeros(int(robot.n))):
-        bad |= _overlaps(caps, _fkine_frames(robot, q))
-    pairs = [
-        (i, j)
-        for i in range(len(caps))
-        for j in range(i + 1, len(caps))
-        if abs(int(link[i]) - int(link[j])) >= 2 and not bad[i, j]
-    ]
+    pairs = self_pairs(robot, caps)
     frame = np.array([c[1] for c in caps], dtype=np.int64)
     p0 = np.ascontiguousarray([c[2] for c in caps], dtype=float)
     p1 = np.ascontiguousarray([c[3] for c in caps], dtype=float)
