@@ -115,7 +115,8 @@ def test_every_eight_fits_the_panda_and_the_ur5(robot, name):
 def test_the_cli_teaches_fits_reproduces_and_plots_on_any_arm(tmp_path, capsys):
     for robot, plant in (("Panda", "dynamic"), ("UR5", "kinematic")):
         taught, model, run = (tmp_path / f"{robot}_{n}" for n in ("t.csv", "m.npz", "r.csv"))
-        common = ["--robot", robot, "--plant", plant, "--settle-time", "0.3"]
+        common = ["--robot", robot, "--plant", plant]
+        common += ["--settle-time", "0.3"] if plant == "dynamic" else []  # kinematic: refused
         assert main(["teach", "--eight", "saddle_3d", "-o", str(taught), *common]) == 0
         assert f"on the {plant} {robot}" in capsys.readouterr().out
         assert main(["fit", str(taught), "--cyclic", "-o", str(model)]) == 0

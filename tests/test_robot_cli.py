@@ -133,3 +133,24 @@ def test_unknown_plant_is_an_argparse_error(capsys, model_file):
         main(["reproduce", str(model_file), "--plant", "hydraulic", "-o", "r.csv"])
     assert exc.value.code == 2
     assert "invalid choice: 'hydraulic'" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "plant,option",
+    [
+        ("mujoco", ["--controller", "pd_gravity"]),
+        ("mujoco", ["--tracking-std-deg", "1.0"]),
+        ("kinematic", ["--settle-time", "0.2"]),
+        ("kinematic", ["--payload", "2"]),
+        ("dynamic", ["--torque-scale", "0.5"]),
+        ("dynamic", ["--tracking-std-deg", "1.0"]),
+    ],
+)
+def test_a_plant_option_the_plant_does_not_apply_is_refused(
+    tmp_path, capsys, model_file, plant, option
+):
+    # before: silently dropped (issue 16, item 5: applied or refused, never dropped)
+    log = tmp_path / "run.csv"
+    code, _, err = run(capsys, "reproduce", model_file, "--plant", plant, *option, "-o", log)
+    assert code == 2 and option[0] in err and f"not applied by the {plant} plant" in err
+    assert err.count("\n") == 1 and not log.exists()

@@ -70,10 +70,35 @@ def _following(args: argparse.Namespace):
     return None if value == "off" else value
 
 
+#: Plant options and the plants that apply them: (attribute, flag, default, plants). Any
+#: other plant refuses the option in one line rather than drop it (issue 16, item 5).
+_APPLIED_BY = (
+    ("tracking_std_deg", "--tracking-std-deg", 0.5, ("kinematic",)),
+    ("controller", "--controller", "computed_torque", ("dynamic",)),
+    ("torque_scale", "--torque-scale", 1.0, ("mujoco",)),
+    ("payload", "--payload", 0.0, ("dynamic", "mujoco")),
+    ("mass_error_pct", "--mass-error-pct", 0.0, ("dynamic", "mujoco")),
+    ("inertia_error_pct", "--inertia-error-pct", 0.0, ("dynamic", "mujoco")),
+    ("friction", "--friction", False, ("dynamic", "mujoco")),
+    ("settle_time", "--settle-time", 1.0, ("dynamic", "mujoco")),
+)
+
+
+def _refuse_unapplied(args: argparse.Namespace) -> None:
+    """An option the chosen plant does not apply is one line naming it, never dropped."""
+    for attr, flag, default, plants in _APPLIED_BY:
+        if args.plant not in plants and getattr(args, attr, default) != default:
+            raise CLIError(
+                f"{flag} is not applied by the {args.plant} plant (only by "
+                f"{' and '.join(plants)}); drop it, or choose --plant {plants[0]}"
+            )
+
+
 def make_plant_from_args(args: argparse.Namespace, q0):
     """The plant of ``--plant`` (``--robot-file``: a URDF/MJCF arm in MuJoCo)."""
     from ..robot import make_plant
 
+    _refuse_unapplied(args)
     if getattr(args, "robot_file", None) is not None:
         if args.plant != "mujoco":
             raise CLIError("--robot-file needs --plant mujoco")
