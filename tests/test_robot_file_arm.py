@@ -133,3 +133,24 @@ def test_a_robot_name_beside_a_robot_file_is_refused(iiwa_model, tmp_path, capsy
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert "--robot Panda and --robot-file" in err and err.count("\n") == 1
+
+
+@pytest.mark.kernels
+def test_the_cli_gives_a_file_arm_encoders(iiwa_model, tmp_path, capsys):
+    """--encoder-counts quantises the file arm's joints as the PUMA's encoders; a noise alone,
+    or encoders for the PUMA (which has its own), is refused in one line."""
+    base = ["reproduce", str(iiwa_model), "--plant", "mujoco", "--robot-file", str(IIWA)]
+    base += ["--steps", "2", "--settle-time", "0.2", "--torque-limits", "none"]
+    coarse = 2 * np.pi / 360.0  # 360 counts per revolution: 1 deg per count
+    log_path = tmp_path / "run.csv"
+    argv = [*base, "--encoder-counts", "360", "--encoder-noise-counts", "0", "-o", str(log_path)]
+    assert main(argv) == 0
+    q = read_log(log_path).measured
+    assert np.allclose(q / coarse, np.round(q / coarse), atol=1e-9)  # on the counts' grid
+    capsys.readouterr()
+    assert main([*base, "--encoder-noise-counts", "0.5", "-o", str(tmp_path / "n.csv")]) == 2
+    err = capsys.readouterr().err
+    assert "--encoder-noise-counts" in err and "--encoder-counts" in err and err.count("\n") == 1
+    puma = ["reproduce", str(iiwa_model), "--plant", "mujoco", "--encoder-counts", "360"]
+    assert main([*puma, "-o", str(tmp_path / "p.csv")]) == 2
+    assert "--robot-file arm only" in capsys.readouterr().err

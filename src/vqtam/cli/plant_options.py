@@ -108,12 +108,34 @@ def make_plant_from_args(args: argparse.Namespace, q0):
         kw = _plant_kwargs(args, q0)
         keep = ("settle_time", "random_state", "record", "max_following_error_deg", "q0")
         keep += ("obstacles", "clearance")
-        return plant_from_file(
-            args.robot_file,
-            package_path=getattr(args, "package_path", None) or (),
-            torque_limits=getattr(args, "torque_limits", "auto"),
-            **{k: kw[k] for k in keep},
-        )
+        encoders = {}
+        if getattr(args, "encoder_counts", None) is not None:
+            encoders["counts_per_rev"] = args.encoder_counts
+        if getattr(args, "encoder_noise_counts", None) is not None:
+            encoders["encoder_noise_counts"] = args.encoder_noise_counts
+        try:
+            return plant_from_file(
+                args.robot_file,
+                package_path=getattr(args, "package_path", None) or (),
+                torque_limits=getattr(args, "torque_limits", "auto"),
+                **encoders,
+                **{k: kw[k] for k in keep},
+            )
+        except ValueError as exc:
+            if "counts" not in str(exc):
+                raise
+            raise CLIError(
+                str(exc)
+                .replace("encoder_noise_counts", "--encoder-noise-counts")
+                .replace("counts_per_rev", "--encoder-counts")
+            ) from None
+    for flag in ("encoder_counts", "encoder_noise_counts"):
+        if getattr(args, flag, None) is not None:
+            raise CLIError(
+                f"--{flag.replace('_', '-')} is applied to a --robot-file arm only (the "
+                "MuJoCo PUMA has its own encoders: 1000 counts per motor turn through its "
+                "gears); drop it"
+            )
     if args.plant != "dynamic" and getattr(args, "torque_limits", "auto") != "auto":
         raise CLIError(
             f"--torque-limits is not applied to the {args.plant} plant ("
@@ -190,6 +212,19 @@ def add_plant_options(p: argparse.ArgumentParser) -> None:
         type=Path,
         metavar="FILE",
         help="mujoco: simulate the arm of this URDF or MJCF file instead of the PUMA 560",
+    )
+    g.add_argument(
+        "--encoder-counts",
+        type=finite_float,
+        metavar="N",
+        help="--robot-file: encoder counts per joint revolution (quantise every joint as "
+        "the PUMA's encoders do; default: joints read exactly, the file gives no resolution)",
+    )
+    g.add_argument(
+        "--encoder-noise-counts",
+        type=finite_float,
+        metavar="SD",
+        help="--robot-file: encoder noise before rounding, counts (0.5 with --encoder-counts)",
     )
     g.add_argument(
         "--package-path",
