@@ -274,7 +274,6 @@ def _run_loop(
                 meas_qd = reading_qd(m, nj)
                 setpoints[k] = sp
                 measured[k] = meas_q
-                last_safe = sp
                 step_times = (t4 - t0, t1 - t0, (t2 - t1) + (t4 - t3), t3 - t2)
                 if journal_ok:
                     try:
@@ -283,7 +282,9 @@ def _run_loop(
                         info["journal_error"] = f"{type(exc).__name__}: {exc}"
                         journal_ok = False
                 times[k] = (m.timestamp, perf() - t0, *step_times[1:])
-                n_done = k + 1
+                # one statement, no call inside: a signal between the two would hold a step
+                # the log does not hold (seen under load: held step 9 of an 8-step log)
+                last_safe, n_done = sp, k + 1
     except KeyboardInterrupt as exc:
         interrupted = exc if isinstance(exc, StopSignal) else True
         what = exc.name if isinstance(exc, StopSignal) else "KeyboardInterrupt"
