@@ -34,10 +34,10 @@ def test_hold_goal_teaches_the_all_goal_window():
 #: 30 generated open strokes (coefficients, seed), fixed so that the verdict is no draw.
 _RNG = np.random.default_rng(2026)
 CASES = [(_RNG.uniform(-1, 1, (3, 2)), int(_RNG.integers(0, 100))) for _ in range(30)]
-#: How many of the 30 must settle, per output: measured 30, 30 and 27 of 30 (22 before the
-#: map's reach bounded KSOM's extrapolation; docs/core.md). The 3 left circle the goal within
-#: 0.2 % of the extent, moving a little more than the check's 0.1 % per step.
-MUST_SETTLE = {"winner": 30, "llm": 30, "ksom": 27}
+#: How many of the 30 must settle, per output: all of them (KSOM: 22 before the map's reach
+#: bounded its extrapolation, 27 with the reach, 30 once a goal neuron emits its goal;
+#: docs/core.md).
+MUST_SETTLE = {"winner": 30, "llm": 30, "ksom": 30}
 
 
 def settled(path: np.ndarray, q: np.ndarray) -> bool:
