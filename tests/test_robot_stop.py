@@ -202,7 +202,16 @@ def test_a_stop_signal_holds_the_arm_and_writes_the_log(sig, model_file, tmp_pat
     cli = "import sys; from vqtam.cli import main; sys.exit(main())"
     argv = [sys.executable, "-c", cli, "reproduce", str(model_file), "-o", str(log_path)]
     argv += ["--plant", "dynamic", "--settle-time", "0.3", "--steps", "200000"]
-    proc = subprocess.Popen(argv, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    signum = getattr(signal, sig)
+    # the run takes only signals left at their default: under `nohup` (SIGHUP ignored, and
+    # inherited) it would rightly keep running, so the child starts with the default action
+    proc = subprocess.Popen(
+        argv,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signum, signal.SIG_DFL),
+    )
     journal = journal_path(log_path)
     deadline = time.monotonic() + 120
     try:
