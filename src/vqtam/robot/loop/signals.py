@@ -9,9 +9,10 @@ finish_run`); the exception is raised again once the log is safe, and the CLI ex
 128 + the signal number, as a shell reports a signal.
 
 Only signals whose handler is the default are taken (a program that installed its own keeps
-it, and a signal ignored, as SIGHUP under ``nohup``, stays ignored), only in the main thread (where Python delivers signals), and a second signal during the
-hold and the write is ignored so that it cannot cut the log in half. SIGKILL cannot be caught:
-nothing can hold the arm then (a real cell's drive needs its own watchdog).
+it, and a signal ignored, as SIGHUP under ``nohup``, stays ignored), only in the main thread
+(where Python delivers signals), and a second signal during the hold and the write is ignored
+so that it cannot cut the log in half. SIGKILL cannot be caught: nothing can hold the arm then
+(a real cell's drive needs its own watchdog).
 """
 
 from __future__ import annotations
