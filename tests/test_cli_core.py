@@ -22,8 +22,8 @@ def test_fit_rollout_info(tmp_path, eight, capsys):
     capsys.readouterr()
     assert main(["info", str(model)]) == 0
     info = json.loads(capsys.readouterr().out)
-    # the library's default, TrajectoryModel(): 2 neurons per state of the 8-state eight
-    assert info["memory"] == 2 and info["n_neurons"] == 16 and info["d_in"] == 12
+    # the library's default, TrajectoryModel(): 3 neurons per state of the 8-state eight
+    assert info["memory"] == 2 and info["n_neurons"] == 24 and info["d_in"] == 12
     assert info["preset"] == "data"
 
 

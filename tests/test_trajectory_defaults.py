@@ -21,7 +21,7 @@ def rollout_error_deg(model, q, label=None):
 
 
 def test_data_sizes_follow_the_guide_at_their_bounds():
-    assert data_sizes(41) == {"n_neurons": 82, "sigma0": 5.0, "n_iter": 12300}
+    assert data_sizes(41) == {"n_neurons": 123, "sigma0": 5.0, "n_iter": 12300}  # 3 per state
     assert data_sizes(3)["n_neurons"] == 10  # the smallest chain
     assert data_sizes(5000)["n_neurons"] == 2000  # the largest
     assert data_sizes(41, n_neurons=8)["sigma0"] == 2.0  # a quarter of a small given map
@@ -32,7 +32,7 @@ def test_data_sizes_follow_the_guide_at_their_bounds():
 def test_a_41_state_demonstration_with_nothing_else(seed):
     q = joint_space_eight(n_states=42)
     model = TrajectoryModel(random_state=seed).fit(q, cyclic=True)
-    assert model.estimator_.lattice_.n_neurons == 82 and model.lag_ == 1
+    assert model.estimator_.lattice_.n_neurons == 123 and model.lag_ == 1
     assert rollout_error_deg(model, q) < 0.5
     # the paper's map, sized for 8 states, does not reproduce it
     assert rollout_error_deg(TrajectoryModel.paper(random_state=seed).fit(q, cyclic=True), q) > 5
@@ -96,9 +96,9 @@ def test_sizing_hint_says_when_the_map_is_too_small():
     hint = sizing_hint(small)
     assert hint.startswith("the map is too small for the trajectory: 50 neurons for 41")
     assert "sigma0=25" in hint and "refit with TrajectoryModel()" in hint
-    assert "n_neurons >= 82" in hint
+    assert "n_neurons >= 123" in hint
     fits = sizing_hint(TrajectoryModel(random_state=0).fit(q, cyclic=True))
-    assert fits.startswith("the map fits the trajectory (82 neurons for 41 states)")
+    assert fits.startswith("the map fits the trajectory (123 neurons for 41 states)")
     assert sizing_hint(object()) == ""
 
 
@@ -126,7 +126,7 @@ def test_the_papers_map_on_500_states_warns_in_one_line_naming_the_fix():
     (w,) = [w for w in caught if w.category is MapSizeWarning]
     text = str(w.message)
     assert "\n" not in text and "50 neurons for 500 training states" in text
-    assert "TrajectoryModel()" in text and "n_neurons >= 1000" in text
+    assert "TrajectoryModel()" in text and "n_neurons >= 1500" in text
     assert map_size_problem(paper) == text
     assert rollout_error_deg(paper, q) > 5
 

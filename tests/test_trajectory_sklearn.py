@@ -60,10 +60,24 @@ def test_two_d_predict_holds_each_state_as_a_history():
         m.predict(np.zeros((4, 3)))
 
 
-def stretched_eight(n=40):
-    """An eight whose two dimensions differ by a factor 1000 in scale and are off-centre."""
-    q = crossing_curve("gerono", n, n_dims=2)
+def stretched_eight(n=40, seed=0):
+    """An eight whose two dimensions differ by a factor 1000 in scale and are off-centre.
+
+    Seeded: an unseeded curve made this test's verdict a matter of chance (CI's no-JIT pass
+    drew one of the eights on which a 2-neuron-per-state map merged the crossing's branches).
+    """
+    q = crossing_curve("gerono", n, n_dims=2, random_state=seed)
     return q * np.array([1000.0, 1.0]) + np.array([5000.0, -3.0])
+
+
+def lap_error(pipe, q):
+    """Largest deviation of a pipeline's lap from the training eight, per dimension's range."""
+    model = pipe[-1]
+    distinct = q[:-1]  # the eight is closed: its last state repeats the first
+    path = rollout_pipeline(pipe, distinct[: model.n_history_], len(distinct))
+    successors = np.roll(distinct, -model.n_history_, axis=0)
+    assert path.shape == distinct.shape
+    return float(np.max(np.abs(path - successors) / np.ptp(q, axis=0)))
 
 
 def test_a_pipeline_with_a_scaler_fits_and_rolls_out_in_the_data_units():
@@ -72,14 +86,12 @@ def test_a_pipeline_with_a_scaler_fits_and_rolls_out_in_the_data_units():
     pipe.fit(q, m__cyclic=True)  # the old failure: "cyclic must be True or False, got None"
     model = pipe[-1]
     assert model.n_dims_ == 2 and model.cyclic_
-    distinct = q[:-1]  # the eight is closed: its last state repeats the first
+    distinct = q[:-1]
     assert np.allclose(q[-1], q[0])
     start = distinct[: model.n_history_]
     path = rollout_pipeline(pipe, start, len(distinct))
     # in the data's units: back on the training eight, every state
-    successors = np.roll(distinct, -model.n_history_, axis=0)
-    assert path.shape == distinct.shape
-    assert np.max(np.abs(path - successors) / np.ptp(q, axis=0)) < 1e-2
+    assert lap_error(pipe, q) < 1e-2
     # the model's own rollout is in the scaler's units, not the data's
     scaled = model.rollout(pipe[0].transform(start), len(distinct))
     assert np.allclose(pipe[0].inverse_transform(scaled), path)
@@ -87,6 +99,21 @@ def test_a_pipeline_with_a_scaler_fits_and_rolls_out_in_the_data_units():
     # pipeline predict and score go through the scaler too (scikit-learn's reading)
     assert pipe.predict(q).shape == q.shape
     assert pipe.score(q) > -0.05
+
+
+@pytest.mark.skipif(
+    __import__("numba").config.DISABLE_JIT, reason="40 fits: the kernels' Python run is above"
+)
+def test_a_pipeline_reproduces_generated_stretched_eights():
+    # Generated cases, not one eight: standardising a 1000:1 eight changes its crossing's angle,
+    # and with 2 neurons per state 5 of these 40 eights lost a state at the crossing (two
+    # branches on one neuron). The data-sized map (3 per state) goes round each of them.
+    errors = {}
+    for seed in range(40):
+        q = stretched_eight(seed=seed)
+        pipe = Pipeline([("s", StandardScaler()), ("m", TrajectoryModel(random_state=0))])
+        errors[seed] = lap_error(pipe.fit(q, m__cyclic=True), q)
+    assert max(errors.values()) < 1e-2, {k: round(v, 3) for k, v in errors.items() if v >= 1e-2}
 
 
 def test_a_pipeline_fits_without_any_fit_parameter():

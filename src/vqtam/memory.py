@@ -256,7 +256,7 @@ def delay_embed(
 
 #: Windows closer than this many steps in time are neighbours on one branch in
 #: :func:`choose_lag`, not two branches (about the stretch KSOM's default 12 prototypes cover on
-#: a map of 2 neurons per state).
+#: a map of 2 to 3 neurons per state).
 LAG_REACH = 3
 
 #: Two branches are told apart when their windows are at least this fraction of the

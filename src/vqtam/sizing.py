@@ -38,8 +38,10 @@ PAPER: dict[str, Any] = {
     "n_iter": 5000,
 }
 
-#: Neurons per training state (the guide: 1 per state never reproduces reliably).
-NEURONS_PER_STATE = 2
+#: Neurons per training state (the guide: 1 per state never reproduces reliably; with 2, two
+#: branches of a crossing can end on one neuron on a few generated eights in a hundred:
+#: ``benchmarks/bench_sizing.py``).
+NEURONS_PER_STATE = 3
 #: A fixed initial neighbourhood width, lattice units (the guide: not half the map).
 SIGMA0 = 5.0
 #: Passes over the training pairs: n_iter = EPOCHS x n_states (the guide: 300 epochs reach

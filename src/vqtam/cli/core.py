@@ -44,7 +44,7 @@ def add_model_options(p: argparse.ArgumentParser) -> None:
         "--preset",
         choices=("data", "paper"),
         default="data",
-        help="data: sized from the data as TrajectoryModel() is (2 neurons per state, "
+        help="data: sized from the data as TrajectoryModel() is (3 neurons per state, "
         "sigma0 5, 300 epochs, tap spacing chosen from the data); paper: the paper's map, "
         "TrajectoryModel.paper() (50 neurons, bubble, eta0 0.9, sigma0 25, T 5000, "
         "consecutive taps), for its 8-state eights (data)",
@@ -60,7 +60,7 @@ def add_model_options(p: argparse.ArgumentParser) -> None:
         "--n-neurons",
         type=positive_int,
         default=None,
-        help="neurons of the chain (paper: 50; data: 2 per state)",
+        help="neurons of the chain (paper: 50; data: 3 per state)",
     )
     g.add_argument("--neighborhood", default=None, help="bubble | gaussian (bubble)")
     g.add_argument("--eta0", type=finite_float, default=None, help="initial learning rate (0.9)")
