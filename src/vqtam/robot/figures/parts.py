@@ -136,20 +136,18 @@ class ArmPlot:
 
 
 def _file_robot(meta: dict, n_joints: int) -> Any:
-    """The toolbox model of the URDF a log was run on (``meta["robot_file"]``)."""
+    """The toolbox model of the URDF or MJCF file a log was run on (``meta["robot_file"]``)."""
     from pathlib import Path
 
     path = Path(str(meta["robot_file"]))
-    if path.suffix.lower() != ".urdf":
-        raise ValueError(
-            f"the log's arm is the MJCF file {path.name}, which has no toolbox model to draw; "
-            "pass robot= (--robot NAME) for an arm with the same joints"
-        )
     if not path.is_file():
         raise ValueError(f"the log's arm file {path} does not exist; pass robot= (--robot NAME)")
-    from ..plants.mujoco.packages import toolbox_robot
+    from ..plants.mujoco.file_robot import file_robot
 
-    robot = toolbox_robot(path, meta.get("package_path") or ())
+    try:
+        robot = file_robot(path, meta.get("package_path") or ())
+    except ValueError as exc:  # an MJCF that is no serial chain of hinges
+        raise ValueError(f"{exc}; pass robot= (--robot NAME) to draw another arm") from None
     if robot.n != n_joints:
         raise ValueError(f"the log has {n_joints} joints but {path.name} has {robot.n}")
     return robot

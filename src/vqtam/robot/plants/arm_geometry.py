@@ -10,8 +10,10 @@ Every check on the arm's shape (the supervisor's obstacle and self-collision rul
   ``meshes/FRANKA-EMIKA/Panda/link{0..7}.stl`` and its hand with the fingers both closed and
   fully open). An arm without meshes (the UR models: rtb-data has none) gets capsules of
   radius ``SKELETON_RADIUS`` around its DH skeleton, and is marked ``source="skeleton"``: that is
-  an assumption about its shape, not its shape. The model of a ``--robot-file`` URDF gets
-  the file's own ``<collision>`` geoms instead (:mod:`vqtam.robot.plants.file_geometry`);
+  an assumption about its shape, not its shape. The model of a ``--robot-file`` gets the
+  file's own collision geometry instead (a URDF's ``<collision>`` geoms,
+  :mod:`vqtam.robot.plants.file_geometry`; an MJCF's colliding geoms,
+  :mod:`vqtam.robot.plants.mujoco.file_geoms`);
   The skeleton starts at the shoulder (frame 1), as the old point check did;
 - **how they are covered**: a link's triangles (long ones split until no edge is longer than
   1/16 of the link) are cut into 1 to 4 slabs along the mesh's principal axis; each slab's
@@ -390,8 +392,9 @@ def arm_geometry(robot: Any) -> ArmGeometry:
         A model or a name of :func:`vqtam.robot.plants.arms.resolve_arm`; its name selects the
         meshes (``Puma560``, ``Panda``); the model of a URDF file
         (:func:`~vqtam.robot.plants.mujoco.packages.toolbox_robot`) gets the file's own
-        ``<collision>`` geoms (:func:`~vqtam.robot.plants.file_geometry.urdf_geometry`); any
-        other revolute arm gets skeleton capsules.
+        ``<collision>`` geoms (:func:`~vqtam.robot.plants.file_geometry.urdf_geometry`), the
+        model of an MJCF file (:func:`~vqtam.robot.plants.mujoco.file_robot.mjcf_robot`) its
+        colliding geoms; any other revolute arm gets skeleton capsules.
 
     Raises
     ------

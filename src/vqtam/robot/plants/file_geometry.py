@@ -28,9 +28,9 @@ the file:
   ``fkine_all`` frames are its links, ``link.number``): the joint's axis passes through its
   link's origin, and the distances between a link's origin and its children's are constants.
 
-What it does not cover: an MJCF file (it has no toolbox model, so the supervisor has no
-kinematics for it; its MuJoCo geoms are simulated as the file gives them), and a URDF with a
-prismatic joint (refused: the sweep bound needs revolute joints).
+An MJCF file's arm gets its geometry from its compiled model instead
+(:mod:`vqtam.robot.plants.mujoco.file_geoms`), assembled here (:func:`assemble`). What it does
+not cover: a prismatic joint (refused: the sweep bound needs revolute joints).
 """
 
 from __future__ import annotations
@@ -45,18 +45,20 @@ from typing import Any
 import numpy as np
 
 from .arm_geometry import SKELETON_RADIUS, ArmGeometry, fit_capsule, mesh_capsules, self_pairs
+from .file_meshes import read_dae, read_mesh, read_obj  # noqa: F401 (their old home)
 
-__all__ = ["FileGeometry", "read_mesh", "urdf_geometry"]
+__all__ = ["FileGeometry", "assemble", "read_mesh", "urdf_geometry"]
 
 
 @dataclass(frozen=True)
 class FileGeometry(ArmGeometry):
-    """An :class:`~vqtam.robot.plants.arm_geometry.ArmGeometry` of a URDF arm.
+    """An :class:`~vqtam.robot.plants.arm_geometry.ArmGeometry` of a URDF or MJCF file's arm.
 
     Attributes (beyond ArmGeometry's)
     ---------------------------------
     link_names : tuple of str
-        The URDF link each capsule is fixed to (``frame`` is its ``fkine_all`` index).
+        The link (URDF) or body (MJCF) each capsule is fixed to (``frame``: its
+        ``fkine_all`` index).
     skeleton_links : tuple of str
         Moving links without collision geometry (they got skeleton capsules).
     reach_ : ndarray, shape (n_joints,)
@@ -76,102 +78,6 @@ class FileGeometry(ArmGeometry):
         """R_j, metres (n_joints,): no capsule point beyond joint j is farther than R_j
         from joint j's axis (computed from the URDF's tree, see the module docstring)."""
         return self.reach_
-
-
-# ---------------------------------------------------------------------- mesh files
-def read_obj(path) -> np.ndarray:
-    """Triangles of a Wavefront OBJ file (``v`` and ``f`` lines; polygons fanned),
-    shape (m, 3, 3), file units."""
-    verts, faces = [], []
-    for line in Path(path).read_text(errors="replace").splitlines():
-        parts = line.split()
-        if not parts:
-            continue
-        if parts[0] == "v":
-            verts.append([float(x) for x in parts[1:4]])
-        elif parts[0] == "f":
-            idx = [int(p.split("/")[0]) for p in parts[1:]]
-            faces += [(idx[0], idx[k], idx[k + 1]) for k in range(1, len(idx) - 1)]
-    if not faces:
-        raise ValueError(f"{path} holds no faces")
-    v = np.asarray(verts, dtype=float)
-    f = np.asarray(faces, dtype=np.int64)
-    f = np.where(f < 0, len(v) + f, f - 1)  # OBJ counts from 1; negative: from the end
-    return v[f]
-
-
-def _strip_ns(root: ET.Element) -> None:
-    for el in root.iter():
-        if isinstance(el.tag, str) and "}" in el.tag:
-            el.tag = el.tag.split("}", 1)[1]
-
-
-def read_dae(path) -> np.ndarray:
-    """Triangles of a COLLADA file, shape (m, 3, 3), metres (``<unit meter>`` applied).
-
-    Every ``<triangles>``, ``<polylist>`` and ``<polygons>`` of every ``<geometry>`` (polygons
-    fanned), with the ``<matrix>`` of the ``<node>`` that instances it when there is one.
-    """
-    root = ET.parse(path).getroot()
-    _strip_ns(root)
-    unit = root.find("asset/unit")
-    scale = float(unit.get("meter", "1")) if unit is not None else 1.0
-    place: dict[str, np.ndarray] = {}
-    for node in root.iter("node"):
-        m = node.find("matrix")
-        T = np.eye(4) if m is None else np.array(m.text.split(), dtype=float).reshape(4, 4)
-        for inst in node.findall("instance_geometry"):
-            place[inst.get("url", "").lstrip("#")] = T
-    out = []
-    for geom in root.iter("geometry"):
-        mesh = geom.find("mesh")
-        if mesh is None:
-            continue
-        arrays = {s.get("id"): s.find("float_array") for s in mesh.findall("source")}
-        vsrc = {v.get("id"): v.find("input[@semantic='POSITION']") for v in mesh.iter("vertices")}
-        T = place.get(geom.get("id", ""), np.eye(4))
-        prims = [p for tag in ("triangles", "polylist", "polygons") for p in mesh.findall(tag)]
-        for prim in prims:
-            inputs = prim.findall("input")
-            stride = max(int(i.get("offset", "0")) for i in inputs) + 1
-            vin = next(i for i in inputs if i.get("semantic") == "VERTEX")
-            pos = vsrc[vin.get("source").lstrip("#")]
-            arr = arrays[pos.get("source").lstrip("#")]
-            v = np.array(arr.text.split(), dtype=float).reshape(-1, 3)
-            v = v @ T[:3, :3].T + T[:3, 3]
-            off = int(vin.get("offset", "0"))
-            chunks = [p.text for p in prim.findall("p") if p.text]
-            if prim.tag == "polylist":
-                counts = np.array(prim.find("vcount").text.split(), dtype=int)
-                idx = np.array(" ".join(chunks).split(), dtype=np.int64)[off::stride]
-                polys = np.split(idx, np.cumsum(counts)[:-1])
-            elif prim.tag == "polygons":
-                polys = [np.array(c.split(), dtype=np.int64)[off::stride] for c in chunks]
-            else:
-                idx = np.array(" ".join(chunks).split(), dtype=np.int64)[off::stride]
-                polys = list(idx.reshape(-1, 3))
-            for p in polys:
-                out += [v[[p[0], p[k], p[k + 1]]] for k in range(1, len(p) - 1)]
-    if not out:
-        raise ValueError(f"{path} holds no triangles")
-    return np.asarray(out) * scale
-
-
-def read_mesh(path) -> np.ndarray:
-    """Triangles (m, 3, 3) of an STL, OBJ or DAE file, in its units (DAE: metres).
-
-    Raises
-    ------
-    ValueError
-        Another format, or a file that holds no triangles.
-    """
-    from .mujoco.geoms import read_stl
-
-    suffix = Path(path).suffix.lower()
-    readers = {".stl": read_stl, ".obj": read_obj, ".dae": read_dae}
-    if suffix not in readers:
-        raise ValueError(f"mesh {path}: the collision model reads STL, OBJ and DAE, not {suffix}")
-    return readers[suffix](path)
 
 
 # ---------------------------------------------------------------------- URDF geoms
@@ -343,25 +249,45 @@ def _build(path: str, text: str, robot: Any) -> FileGeometry:
                 "covers revolute arms"
             )
     shapes = urdf_collisions(text, name)
+    found = []
+    for lk in robot.links:
+        found += [(lk, capsules, tri) for capsules, tri in shapes.get(lk.name, [])]
+    return assemble(robot, name, found)
+
+
+def assemble(
+    robot: Any,
+    name: str,
+    shapes: list,
+    moving: list | None = None,
+    what: str = "<collision> geometry",
+    stacklevel: int = 4,
+) -> FileGeometry:
+    """The :class:`FileGeometry` of ``robot`` from ``shapes``, ``[(toolbox link, capsules
+    [(p0, p1, r)] in its frame, triangles or None)]``: a link of ``moving`` (default: the
+    links that carry a joint) without any gets a skeleton capsule and a ``UserWarning`` names
+    it (``name``: the file; ``what``: what the file lacks)."""
     chain = _chain_index(robot)
     caps, meshes, bare = [], {}, []
-    for lk in robot.links:
-        k = int(lk.number)
-        found = shapes.get(lk.name, [])
-        if not found and lk.isjoint:
+    have = {id(s[0]) for s in shapes}
+    moving = [lk for lk in robot.links if lk.isjoint] if moving is None else moving
+    for lk in moving:
+        if id(lk) not in have:
             bare.append(lk.name)
-            found = [(_skeleton(robot, lk), None)]
-        for capsules, tri in found:
-            caps += [(chain[k], k, a, b, r, lk.name) for a, b, r in capsules]
-            if tri is not None:
-                meshes.setdefault(k, []).append(tri)
+            shapes = [*shapes, (lk, _skeleton(robot, lk), None)]
+    order = {id(lk): i for i, lk in enumerate(robot.links)}
+    for lk, capsules, tri in sorted(shapes, key=lambda s: order[id(s[0])]):
+        k = int(lk.number)
+        caps += [(chain[k], k, a, b, r, lk.name) for a, b, r in capsules]
+        if tri is not None:
+            meshes.setdefault(k, []).append(tri)
     if bare:
         warnings.warn(
-            f"{name}: link(s) {', '.join(map(repr, bare))} have no <collision> geometry; "
+            f"{name}: link(s) {', '.join(map(repr, bare))} have no {what}; "
             f"each gets a skeleton capsule of radius {SKELETON_RADIUS:g} m (an assumption "
             "about its shape, not its shape)",
             UserWarning,
-            stacklevel=3,
+            stacklevel=stacklevel,
         )
     link = np.array([c[0] for c in caps], dtype=np.int64)
     pairs = self_pairs(robot, caps)

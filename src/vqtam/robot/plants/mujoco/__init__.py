@@ -9,7 +9,11 @@
   limits, the physics step) and :mod:`~vqtam.robot.plants.mujoco.collision_watch` (the
   per-physics-step collision check, :class:`ProtectiveStop`);
 - :mod:`~vqtam.robot.plants.mujoco.puma`: :class:`MujocoPuma` (the PUMA 560 from the toolbox's
-  data) and :func:`plant_from_file` (any URDF/MJCF arm);
+  data) and :func:`plant_from_file` (any URDF/MJCF arm); a file arm's toolbox model and
+  collision geometry: :mod:`~vqtam.robot.plants.mujoco.packages` (URDF),
+  :mod:`~vqtam.robot.plants.mujoco.file_robot` and :mod:`~vqtam.robot.plants.mujoco.file_geoms`
+  (MJCF, over :mod:`~vqtam.robot.plants.mujoco.body_tree`), the scene's capsules
+  :mod:`~vqtam.robot.plants.mujoco.file_scene`;
 - :mod:`~vqtam.robot.plants.mujoco.render`: offscreen rendering to GIF/MP4.
 
 ``mujoco`` itself is imported when a model is built, not when this package is. Without a

@@ -6,7 +6,8 @@ the arm (:class:`ProtectiveStop`, reason ``"collision"``), braking it where the 
 The arm's self-collision pairs (the supervisor's, as explicit ``<pair>`` contacts with
 ``margin = SELF_MARGIN``, :func:`~vqtam.robot.plants.mujoco.geoms.add_self_pairs`) stop it the
 same way when two of its capsules come within that margin. Contacts the file's own geoms make
-with each other (an MJCF arm) are simulated, not watched.
+with each other (an MJCF arm without a toolbox model, :func:`~vqtam.robot.plants.mujoco.puma.
+plant_from_file`) are simulated, not watched.
 """
 
 from __future__ import annotations

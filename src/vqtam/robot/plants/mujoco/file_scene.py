@@ -1,4 +1,4 @@
-"""The MuJoCo scene of a URDF arm collides through the supervisor's capsules, not its meshes.
+"""The MuJoCo scene of a file's arm collides through the supervisor's capsules, not its geoms.
 
 MuJoCo's URDF import keeps the file's ``<collision>`` meshes and collides their convex hulls
 (every geom ``contype = conaffinity = 1``: each link with every link but its parent).
@@ -17,10 +17,17 @@ meshes):
 - the supervisor's self-collision pairs become explicit ``<pair>`` contacts
   (:func:`~vqtam.robot.plants.mujoco.geoms.add_self_pairs`) and adjacent bodies are excluded
   (``<exclude>``), as Menagerie's arms.
+
+An MJCF arm's scene is made the same way from its capsules
+(:func:`~vqtam.robot.plants.mujoco.file_geoms.mjcf_geometry`; its body links carry the MuJoCo
+bodies' names and frames): the file's own ``<pair>`` contacts are removed (an explicit pair
+collides whatever ``contype`` says) and its geoms named like the capsules (``collision3``, as
+in the MJCF ``vqtam robot-xml`` writes) are renamed ``collision3_file``.
 """
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 import numpy as np
@@ -44,6 +51,10 @@ def use_capsules(spec: Any, robot: Any, geometry: Any) -> int:
     spec.compiler.discardvisual = False
     for g in spec.geoms:
         g.contype, g.conaffinity, g.group = 0, 0, ARM_GROUP
+        if re.fullmatch(r"collision\d+", g.name or ""):  # the capsules' names (an MJCF's own)
+            g.name += "_file"
+    for pair in list(spec.pairs):  # the file's own pairs collide whatever contype says
+        spec.delete(pair)
     F = np.asarray(robot.fkine_all(np.zeros(int(robot.n))).A, dtype=float)
     by_number = {int(lk.number): lk for lk in robot.links}
     for k in sorted(set(int(f) for f in geometry.frame)):
@@ -59,9 +70,12 @@ def use_capsules(spec: Any, robot: Any, geometry: Any) -> int:
         T = np.linalg.solve(T_body, F[k])  # the capsules' frame in the body's frame
         index = np.flatnonzero(geometry.frame == k)
         add_capsules(body, geometry, -1, T, moving=bool(geometry.link[index[0]] > 0), index=index)
-    bodies = {b.name: b for b in spec.bodies}
-    for lk in robot.links:
-        parent = lk.parent
-        if lk.isjoint and parent is not None and lk.name in bodies and parent.name in bodies:
+    bodies = {b.name for b in spec.bodies}
+    for lk in robot.links:  # each body and the body above it across one joint
+        parent, joints = lk.parent, int(lk.isjoint)
+        while parent is not None and parent.name not in bodies:
+            joints += int(parent.isjoint)
+            parent = parent.parent
+        if lk.name in bodies and parent is not None and joints == 1:
             spec.add_exclude(bodyname1=parent.name, bodyname2=lk.name)
     return add_self_pairs(spec, geometry)

@@ -211,8 +211,11 @@ def plant_from_file(path, *, package_path=(), **params: Any) -> MujocoPlant:
     the capsules of :func:`~vqtam.robot.plants.file_geometry.urdf_geometry` that cover the
     file's ``<collision>`` geoms, the same in the supervisor and in the MuJoCo scene
     (:func:`~vqtam.robot.plants.mujoco.file_scene.use_capsules`; self-collision pairs
-    included). An MJCF arm has no toolbox model: MuJoCo collides its geoms as the file sets
-    them (``contype``/``conaffinity``), and the supervisor has no geometry for it.
+    included). An MJCF arm that is a serial chain of hinges gets the same from its body tree
+    (:func:`~vqtam.robot.plants.mujoco.file_robot.mjcf_robot`) and its collision geoms
+    (:func:`~vqtam.robot.plants.mujoco.file_geoms.mjcf_geometry`); another MJCF (a slide or
+    ball joint, a tree) runs without a toolbox model: MuJoCo collides its geoms as the file
+    sets them, and the supervisor has no geometry for it.
 
     The plant's ``robot_name`` is the file's model name, ``joint_names`` its joints'.
     """
@@ -232,6 +235,14 @@ def plant_from_file(path, *, package_path=(), **params: Any) -> MujocoPlant:
         except Exception:  # kinematics the toolbox cannot read: run without them
             robot = None
         if robot is not None and robot.n != len(spec.joints):
+            robot = None
+    elif robot is None:  # an MJCF: the toolbox model of its body tree (file_robot)
+        from .file_robot import mjcf_robot, name_bodies
+
+        name_bodies(spec)  # the names the model's links and the capsules' bodies share
+        try:
+            robot = mjcf_robot(path, package_path)
+        except ValueError:  # no serial chain of hinges: run without kinematics
             robot = None
     if robot is not None and getattr(robot, "_vqtam_file", None):
         from ..arm_geometry import arm_geometry
