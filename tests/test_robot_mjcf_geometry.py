@@ -140,6 +140,32 @@ def test_every_point_of_every_collision_geom_is_inside_the_capsules(arm, puma_xm
                 assert min(out) <= 1e-9, model.geom(k).name
 
 
+@pytest.mark.parametrize("arm", ["chain", "puma"])
+def test_no_collision_geom_point_beyond_a_joint_is_farther_than_its_reach_from_its_axis(
+    arm, puma_xml
+):
+    """R_j, the sweep's bound (a point beyond joint j moves at most R_j |dq_j|), checked on
+    MuJoCo's own anchors and axes: the joints sit off their bodies' origins on tilted axes."""
+    path = _files(puma_xml)[arm]
+    robot, (model, _) = mjcf_robot(path), compiled_model(path)
+    reach, rng = arm_geometry(robot).reach(robot), np.random.default_rng(7)
+
+    def beyond(b, j):  # body b is joint j's body or below it
+        while b and b != model.jnt_bodyid[j]:
+            b = model.body_parentid[b]
+        return b == model.jnt_bodyid[j]
+
+    for _ in range(10):
+        d = _at(model, _random_q(robot, rng))
+        for k in collision_geoms(model):
+            pts = _surface(model, k, rng) @ d.geom_xmat[k].reshape(3, 3).T + d.geom_xpos[k]
+            for j in range(model.njnt):
+                if beyond(int(model.geom_bodyid[k]), j):
+                    rel = pts - d.xanchor[j]
+                    off = rel - np.outer(rel @ d.xaxis[j], d.xaxis[j])
+                    assert np.linalg.norm(off, axis=1).max() <= reach[j] + 1e-9
+
+
 def _probe_model(path):
     """The file's model with a 1e-6 m probe ball on a mocap body (the brute-force peer)."""
     from vqtam.robot.plants.mujoco.model import load_model_file
