@@ -9,13 +9,18 @@ one numba call per move, with the functions of this module:
 
 - :func:`_rne` is the toolbox's ``newton_euler`` (roboticstoolbox-python 1.5,
   ``cpp-extensions/ne.c`` with ``vmath.c``) line for line: standard and modified
-  Denavit-Hartenberg, revolute and prismatic joints, the same temporaries and the same order
-  of every sum and product, then the actuator terms the toolbox adds,
+  Denavit-Hartenberg, revolute and prismatic joints, the same order of every sum and product,
+  then the actuator terms the toolbox adds,
 
   .. math:: \tau_j \mathrel{+}= G_j^2 J_{m,j} \ddot q_j + G_j^2 B_j \dot q_j
             + |G_j| \big(T_{c,j}^+ [\dot q_j > 0] + T_{c,j}^- [\dot q_j < 0]\big),
 
-  (motor inertia reflected through the gear, viscous and Coulomb friction);
+  (motor inertia reflected through the gear, viscous and Coulomb friction). One recursion
+  serves both conventions (``mdh``): only the outward step of a link (:func:`_forward_mdh`,
+  :func:`_forward_std`), the frame the next link's wrench is carried over in and the lever to
+  the centre of mass differ; what they share is written once (:func:`_point_acc`,
+  :func:`_euler`). Where the C code adds ``a + b`` and this code ``b + a`` the bits are the
+  same (IEEE 754 addition commutes);
 - the link rotations are ``rot_mat`` of the toolbox's ``frne_nb.cpp`` (libm's ``sin``/``cos``,
   as the C code calls them);
 - M(q) is built as the toolbox's ``inertia`` builds it: row i is the torque at unit
@@ -188,10 +193,89 @@ def _rotations(L, mdh, q, R, P):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
+def _point_acc(w, wd, p):  # pragma: no cover - compiled
+    # the acceleration of a point p of a rotating frame beyond its origin's: wd x p + w x (w x p)
+    return _add(_cross(wd, p), _cross(w, _cross(w, p)))
+
+
+@njit(cache=True, nogil=True)
+def _euler(L, j, w, wd):  # pragma: no cover - compiled
+    # Euler's equation about the centre of mass: I wd + w x (I w)
+    return _add(_matv(L, j, wd), _cross(w, _matv(L, j, w)))
+
+
+@njit(cache=True, nogil=True)
+def _forward_mdh(L, j, R, P, qdv, qddv, g, w, wd, acc):  # pragma: no cover - compiled
+    """ne.c's outward step of link j, modified DH: w, wd, acc of link j from link j - 1."""
+    pj = _get(P, j)
+    if L[j, 4] == 0.0:  # revolute
+        if j == 0:
+            _put(w, j, qdv)
+            _put(wd, j, qddv)
+            t1 = g
+        else:
+            t1 = _rott(R, j, _get(w, j - 1))
+            _put(w, j, _add(t1, qdv))
+            t3 = _rott(R, j, _get(wd, j - 1))
+            _put(wd, j, _add(_add(_cross(t1, qdv), t3), qddv))
+            t1 = _add(_point_acc(_get(w, j - 1), _get(wd, j - 1), pj), _get(acc, j - 1))
+        _put(acc, j, _rott(R, j, t1))
+    elif j == 0:
+        _put(w, j, qdv)
+        _put(wd, j, qddv)
+        _put(acc, j, g)
+    else:
+        wp = _get(w, j - 1)
+        _put(w, j, _rott(R, j, wp))
+        _put(wd, j, _rott(R, j, _get(wd, j - 1)))
+        t1 = _add(_point_acc(wp, _get(wd, j - 1), pj), _get(acc, j - 1))
+        a = _add(_rott(R, j, t1), _scal(_cross(_rott(R, j, wp), qdv), 2.0))
+        _put(acc, j, _add(a, qddv))
+    return qddv
+
+
+@njit(cache=True, nogil=True)
+def _forward_std(L, j, R, P, qdv, qddv, g, w, wd, acc):  # pragma: no cover - compiled
+    """ne.c's outward step of link j, standard DH (returns qddv: a prismatic joint 0 adds
+    gravity to it for the next links, as ne.c does)."""
+    pj = _get(P, j)
+    if L[j, 4] == 0.0:  # revolute
+        wj = _rott(R, j, qdv if j == 0 else _add(_get(w, j - 1), qdv))
+        _put(w, j, wj)
+        if j == 0:
+            t3 = qddv
+        else:
+            t3 = _add(_add(_get(wd, j - 1), qddv), _cross(_get(w, j - 1), qdv))
+        wdj = _rott(R, j, t3)
+        _put(wd, j, wdj)
+        t1 = _rott(R, j, g) if j == 0 else _rott(R, j, _get(acc, j - 1))
+        _put(acc, j, _add(_point_acc(wj, wdj, pj), t1))
+        return qddv
+    if j == 0:
+        wj, wdj = (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
+        qddv = _add(qddv, g)  # kept for the next links, as ne.c does
+        a = _rott(R, j, qddv)
+    else:
+        wj = _rott(R, j, _get(w, j - 1))
+        wdj = _rott(R, j, _get(wd, j - 1))
+        a = _rott(R, j, _add(qddv, _get(acc, j - 1)))
+    _put(w, j, wj)
+    _put(wd, j, wdj)
+    a = _add(a, _cross(wdj, pj))
+    a = _add(a, _scal(_cross(wj, _rott(R, j, qdv)), 2.0))
+    _put(acc, j, _add(a, _cross(wj, _cross(wj, pj))))
+    return qddv
+
+
+@njit(cache=True, nogil=True)
 def _rne(L, mdh, R, P, qd, qdd, grav, tau, W):  # pragma: no cover - compiled
     """ne.c's newton_euler, no external wrench: tau (n,) from qd, qdd (n,) and the rotations.
 
-    W (6, n, 3): work space for omega, omega_dot, acc, abar, f, n.
+    One recursion for both conventions (``mdh``): outward, the link's velocities and
+    accelerations (:func:`_forward_mdh`, :func:`_forward_std`, the only steps that differ
+    beyond the frame the next link's wrench is carried over in); inward, the wrench
+    f, n of every link from its centre-of-mass acceleration (abar), Euler's equation and the
+    next link's wrench. W (6, n, 3): work space for omega, omega_dot, acc, abar, f, n.
     """
     n = L.shape[0]
     w, wd, acc, abar, f, nn = W[0], W[1], W[2], W[3], W[4], W[5]
@@ -201,137 +285,32 @@ def _rne(L, mdh, R, P, qd, qdd, grav, tau, W):  # pragma: no cover - compiled
     for j in range(n):
         qdv = (qdv[0], qdv[1], qd[j])
         qddv = (qddv[0], qddv[1], qdd[j])
-        rbar = (L[j, 7], L[j, 8], L[j, 9])
-        pj = _get(P, j)
         if mdh == 1:
-            if L[j, 4] == 0.0:  # revolute
-                if j == 0:
-                    _put(w, j, qdv)
-                    _put(wd, j, qddv)
-                    t1 = g
-                else:
-                    t1 = _rott(R, j, _get(w, j - 1))
-                    _put(w, j, _add(t1, qdv))
-                    t3 = _rott(R, j, _get(wd, j - 1))
-                    t2 = _cross(t1, qdv)
-                    t1 = _add(t2, t3)
-                    _put(wd, j, _add(t1, qddv))
-                    wp = _get(w, j - 1)
-                    t1 = _cross(wp, pj)
-                    t2 = _cross(wp, t1)
-                    t1 = _cross(_get(wd, j - 1), pj)
-                    t1 = _add(t1, t2)
-                    t1 = _add(t1, _get(acc, j - 1))
-                _put(acc, j, _rott(R, j, t1))
-            else:
-                if j == 0:
-                    _put(w, j, qdv)
-                    _put(wd, j, qddv)
-                    _put(acc, j, g)
-                else:
-                    wp = _get(w, j - 1)
-                    _put(w, j, _rott(R, j, wp))
-                    _put(wd, j, _rott(R, j, _get(wd, j - 1)))
-                    t1 = _cross(_get(wd, j - 1), pj)
-                    t3 = _cross(wp, pj)
-                    t2 = _cross(wp, t3)
-                    t1 = _add(t1, t2)
-                    t1 = _add(t1, _get(acc, j - 1))
-                    a = _rott(R, j, t1)
-                    t2 = _rott(R, j, wp)
-                    t1 = _scal(_cross(t2, qdv), 2.0)
-                    a = _add(a, t1)
-                    _put(acc, j, _add(a, qddv))
+            qddv = _forward_mdh(L, j, R, P, qdv, qddv, g, w, wd, acc)
         else:
-            if L[j, 4] == 0.0:  # revolute
-                t1 = qdv if j == 0 else _add(_get(w, j - 1), qdv)
-                wj = _rott(R, j, t1)
-                _put(w, j, wj)
-                if j == 0:
-                    t3 = qddv
-                else:
-                    t1 = _add(_get(wd, j - 1), qddv)
-                    t2 = _cross(_get(w, j - 1), qdv)
-                    t3 = _add(t1, t2)
-                wdj = _rott(R, j, t3)
-                _put(wd, j, wdj)
-                t1 = _cross(wdj, pj)
-                t2 = _cross(wj, pj)
-                t3 = _cross(wj, t2)
-                a = _add(t1, t3)
-                t1 = _rott(R, j, g) if j == 0 else _rott(R, j, _get(acc, j - 1))
-                _put(acc, j, _add(a, t1))
-            else:
-                if j == 0:
-                    wj, wdj = zero, zero
-                    qddv = _add(qddv, g)  # kept for the next links, as ne.c does
-                    a = _rott(R, j, qddv)
-                else:
-                    wj = _rott(R, j, _get(w, j - 1))
-                    wdj = _rott(R, j, _get(wd, j - 1))
-                    a = _rott(R, j, _add(qddv, _get(acc, j - 1)))
-                _put(w, j, wj)
-                _put(wd, j, wdj)
-                a = _add(a, _cross(wdj, pj))
-                t1 = _rott(R, j, qdv)
-                t2 = _scal(_cross(wj, t1), 2.0)
-                a = _add(a, t2)
-                t2 = _cross(wj, pj)
-                t3 = _cross(wj, t2)
-                _put(acc, j, _add(a, t3))
-        wj, wdj = _get(w, j), _get(wd, j)
-        t1 = _cross(wdj, rbar)
-        t2 = _cross(wj, rbar)
-        t3 = _cross(wj, t2)
-        _put(abar, j, _add(_add(t1, t3), _get(acc, j)))
+            qddv = _forward_std(L, j, R, P, qdv, qddv, g, w, wd, acc)
+        rbar = (L[j, 7], L[j, 8], L[j, 9])
+        _put(abar, j, _add(_point_acc(_get(w, j), _get(wd, j), rbar), _get(acc, j)))
 
     for j in range(n - 1, -1, -1):
-        m = L[j, 6]
         rbar = (L[j, 7], L[j, 8], L[j, 9])
-        wj, wdj = _get(w, j), _get(wd, j)
         pj = _get(P, j)
-        last = j == n - 1
-        if mdh == 1:
-            F = _scal(_get(abar, j), m)
-            t1 = zero if last else _rot(R, j + 1, _get(f, j + 1))
-            _put(f, j, _add(t1, F))
-            t2 = _matv(L, j, wdj)
-            t3 = _matv(L, j, wj)
-            t4 = _cross(wj, t3)
-            N = _add(t2, t4)
-            if last:
-                t1 = zero
-            else:
-                t1 = _rot(R, j + 1, _get(nn, j + 1))
-                t4 = _rot(R, j + 1, _get(f, j + 1))
-                t3 = _cross(_get(P, j + 1), t4)
-                t1 = _add(t1, t3)
-            t2 = _cross(rbar, F)
-            t1 = _add(t1, t2)
-            _put(nn, j, _add(t1, N))
+        F = _scal(_get(abar, j), L[j, 6])
+        N = _euler(L, j, _get(w, j), _get(wd, j))
+        if j == n - 1:  # the last link: no wrench from beyond
+            _put(f, j, _add(F, zero))
+            coupling = zero
         else:
-            t4 = _scal(_get(abar, j), m)
-            if not last:
-                _put(f, j, _add(t4, _rot(R, j + 1, _get(f, j + 1))))
+            f_next = _get(f, j + 1)
+            _put(f, j, _add(F, _rot(R, j + 1, f_next)))
+            if mdh == 1:  # the next link's wrench, carried into frame j
+                t1 = _rot(R, j + 1, _get(nn, j + 1))
+                coupling = _add(t1, _cross(_get(P, j + 1), _rot(R, j + 1, f_next)))
             else:
-                _put(f, j, _add(t4, zero))
-            t2 = _add(pj, rbar)
-            t1 = _cross(t2, t4)
-            if not last:
-                t2 = _rott(R, j + 1, pj)
-                t3 = _cross(t2, _get(f, j + 1))
-                t3 = _add(t3, _get(nn, j + 1))
-                t2 = _rot(R, j + 1, t3)
-                t1 = _add(t1, t2)
-            else:
-                t2 = _cross(pj, zero)
-                t1 = _add(t1, t2)
-                t1 = _add(t1, zero)
-            t2 = _matv(L, j, wdj)
-            t3 = _matv(L, j, wj)
-            t4 = _cross(wj, t3)
-            t2 = _add(t2, t4)
-            _put(nn, j, _add(t1, t2))
+                t3 = _add(_cross(_rott(R, j + 1, pj), f_next), _get(nn, j + 1))
+                coupling = _rot(R, j + 1, t3)
+        lever = rbar if mdh == 1 else _add(pj, rbar)  # from the frame's origin to the centre
+        _put(nn, j, _add(_add(coupling, _cross(lever, F)), N))
 
     for j in range(n):
         if mdh == 1:
