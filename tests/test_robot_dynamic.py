@@ -6,6 +6,7 @@ import pytest
 from vqtam.robot import DynamicPuma, perturbed_puma560
 from vqtam.robot.plants.dynamic import _InverseDynamics
 from vqtam.robot.plants.kinematics import new_puma560
+from vqtam.robot.plants.quintic_move import quintic_reference
 
 RNG = np.random.default_rng(7)
 
@@ -126,7 +127,7 @@ def test_track_of_commands_own_reference_is_command():
     a = DynamicPuma(payload_kg=1.0, settle_time=0.2)
     b = DynamicPuma(payload_kg=1.0, settle_time=0.2)
     a.command(sp)
-    b.track(*b._reference(b.read().q, sp, 200, 140))
+    b.track(*quintic_reference(b.read().q, sp, 200, 140, b.dt))
     ma, mb = a.read(), b.read()
     assert np.array_equal(ma.q, mb.q) and np.array_equal(ma.qd, mb.qd)
     assert ma.timestamp == mb.timestamp == pytest.approx(0.2)
@@ -175,3 +176,38 @@ def test_track_rejects_bad_references():
     with pytest.raises(ValueError, match="qdd_ref must contain only finite values"):
         p.track(q, None, np.full(6, np.nan))
     assert p.sim_time == 0.0  # nothing moved
+
+
+def test_the_puma_preset_takes_the_arms_keywords_but_not_robot_or_armature():
+    import inspect
+
+    from vqtam.robot import DynamicArm
+
+    arm = set(inspect.signature(DynamicArm).parameters) - {"robot", "armature"}
+    assert set(inspect.signature(DynamicPuma).parameters) == arm
+    for bad in ({"robot": "UR5"}, {"armature": 0.1}):
+        with pytest.raises(TypeError, match=next(iter(bad))):
+            DynamicPuma(**bad)
+    a = DynamicPuma(payload_kg=1.0, settle_time=0.05)
+    b = DynamicArm("Puma560", payload_kg=1.0, settle_time=0.05)
+    q0 = a.read().q
+    a.command(q0 + 0.05)
+    b.command(q0 + 0.05)
+    np.testing.assert_array_equal(a.read().q, b.read().q)  # the preset is the arm, bit for bit
+
+
+@pytest.mark.parametrize("cap", [None, 0.2])
+def test_the_planned_peak_speed_is_the_commanded_references_peak(cap):
+    from vqtam.robot.plants.quintic_move import move_ticks
+
+    arm = DynamicPuma(settle_time=0.2)
+    arm.limit_speed(None if cap is None else np.full(6, cap))
+    q0 = arm.read().q
+    q1 = q0 + np.array([0.3, -0.2, 0.1, 0.0, 0.05, -0.4])
+    n, n_move = move_ticks(arm, q0, q1)
+    qr, qdr, _ = quintic_reference(q0, q1, n, n_move, arm.dt)
+    assert qr.shape == (n, 6) and np.array_equal(qr[-1], q1) and not qdr[n_move:].any()
+    planned = arm.planned_peak_speed(q0, q1)
+    np.testing.assert_allclose(np.abs(qdr).max(axis=0), planned, rtol=2e-3)
+    if cap is not None:  # stretched to 90 % of the cap, the hold kept
+        assert planned.max() <= 0.9 * cap + 1e-12 and n - n_move == 60

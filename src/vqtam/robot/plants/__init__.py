@@ -5,6 +5,7 @@ implements, the simulated arms (kinematic, dynamic, MuJoCo), the arm models and 
 :mod:`.plant`          the :class:`Plant` interface, :class:`Measurement`, the simulated base
 :mod:`.kinematic`      an arm that reaches a neighbourhood of each setpoint
 :mod:`.dynamic`        the toolbox's rigid-body dynamics under a joint controller at 1 kHz
+:mod:`.controllers`    its joint controllers and default gains; :mod:`.quintic_move` its moves
 :mod:`.mujoco`         the PUMA 560 (and any URDF/MJCF arm) in MuJoCo
 :mod:`.rigid_body`     the simulated arm with parametric changes (payload, masses, friction)
 :mod:`.arms`           arm models by name; :mod:`.kinematics` forward kinematics on them

@@ -29,17 +29,18 @@ the toolbox's UR and Panda models) gets ``armature`` kg m^2 of it in the arm and
 controller's model alike (a real joint always has one; without it the UR5's M(q) is singular).
 
 The controller runs at the same rate and knows only the *nominal* robot (no payload, nominal
-masses and inertias, no friction), while the simulated arm carries the parametric changes:
+masses and inertias, no friction), while the simulated arm carries the parametric changes
+(:data:`CONTROLLERS`, :mod:`vqtam.robot.plants.controllers`):
 
 - ``"computed_torque"``: tau = M0(q) (qdd_r + Kd (qd_r - qd) + Kp (q_r - q)) + C0 qd + g0,
   one nominal ``rne`` call;
 - ``"pd_gravity"``: tau = Kp (q_r - q) + Kd (qd_r - qd) + g0(q).
 
-Each :meth:`DynamicPuma.command` moves the reference from the previous setpoint to the new one
-along the toolbox's quintic ``jtraj`` (:func:`vqtam.robot.paths.quintic.jtraj`, the same in a fixed
-order) during ``move_fraction * settle_time`` and holds it for the
-rest of ``settle_time``; the measurement is the state at the end. With ``settle_time = dt`` a
-command is one control step, a step reference without velocity feedforward.
+The plant has two modes. Each :meth:`DynamicPuma.command` moves the reference from the previous
+setpoint to the new one along the toolbox's quintic ``jtraj`` during ``move_fraction *
+settle_time`` and holds it for the rest of ``settle_time`` (:mod:`vqtam.robot.plants.
+quintic_move`); the measurement is the state at the end. With ``settle_time = dt`` a command
+is one control step, a step reference without velocity feedforward.
 
 :meth:`DynamicPuma.track` is the control-rate interface: it takes the reference itself, one
 sample (position, and optionally velocity and acceleration feedforward) per control tick, as a
@@ -48,6 +49,7 @@ driver that streams setpoints at 1 kHz does (:func:`vqtam.robot.loop.dense.repro
 
 from __future__ import annotations
 
+import inspect
 import time
 from typing import Any
 
@@ -56,8 +58,10 @@ import numpy as np
 from ..._validation import check_array, check_choice, check_real
 from .arm_check import check_dynamics
 from .arms import ArmUnavailableError, arm_name, joint_limits, nominal_pose, resolve_arm
+from .controllers import CONTROLLERS, joint_gains
 from .move_kernel import simulate_move
 from .plant import Measurement, PhysicsPlant, check_reference
+from .quintic_move import move_ticks, peak_speed, quintic_reference
 from .rigid_body import (  # perturbed_*, _InverseDynamics: re-exported (their old home)
     _InverseDynamics,  # noqa: F401
     dynamic_models,
@@ -65,18 +69,11 @@ from .rigid_body import (  # perturbed_*, _InverseDynamics: re-exported (their o
     perturbed_puma560,
     toolbox_move,
 )
-from .time_scaling import stretched_ticks
 from .torque_limits import resolve_torque_limits
 
 __all__ = ["CONTROLLERS", "DynamicArm", "DynamicPuma", "perturbed_arm", "perturbed_puma560"]
 
 _MAX_SPEED = 100.0  # rad/s: a joint faster than this means the simulation blew up
-
-#: Joint controllers: name -> description.
-CONTROLLERS = {
-    "computed_torque": "M0(q) (qdd_r + Kd e_d + Kp e) + C0 qd + g0 (nominal model)",
-    "pd_gravity": "Kp e + Kd e_d + g0(q) (nominal gravity)",
-}
 
 
 def _jit_disabled() -> bool:
@@ -224,7 +221,14 @@ simulate_move`, the default); False: tick by tick in Python through the toolbox'
         self._q = self.validate_setpoint(nominal_pose(model) if q0 is None else q0, "q0")
         self._qd = np.zeros(self._n)
         self._ref = self._q.copy()
-        self._kp, self._kd = self._gains(gains)
+        self._kp, self._kd = joint_gains(
+            self.controller,
+            self.bandwidth,
+            self.damping,
+            gains,
+            self._n,
+            lambda: self._nominal_model.inertia(self._q),
+        )
         self.kernel = not _jit_disabled()
         self.sim_time = 0.0
         self.wall_time = 0.0
@@ -273,12 +277,8 @@ simulate_move`, the default); False: tick by tick in Python through the toolbox'
         """Track a quintic from the last setpoint to ``setpoint`` for ``settle_time`` seconds
         (longer when :meth:`limit_speed` asks for it)."""
         sp = self.validate_setpoint(setpoint)
-        n = max(1, round(self.settle_time / self.dt))
-        n_move = max(1, round(self.move_fraction * n))
-        if self._speed_cap is not None:  # a longer move, the same hold after it
-            longer = stretched_ticks(self, self._ref, sp, n_move, self._speed_cap)
-            n, n_move = n + longer - n_move, longer
-        ref = self._reference(self._ref, sp, n, n_move)
+        n, n_move = move_ticks(self, self._ref, sp)
+        ref = quintic_reference(self._ref, sp, n, n_move, self.dt)
         self._peaks = (np.zeros(self._n), np.zeros(self._n))
         t0 = time.perf_counter()
         self._simulate(ref)
@@ -326,17 +326,13 @@ simulate_move`, the default); False: tick by tick in Python through the toolbox'
     def planned_peak_speed(self, q_from, q_to) -> np.ndarray:
         """Peak joint speeds, rad/s (n_joints,), of the quintic ``command(q_to)`` would track
         from ``q_from``: 15/8 |dq| / T (T the move's duration)."""
-        n = max(1, round(self.settle_time / self.dt))
-        n_move = max(1, round(self.move_fraction * n))
-        if self._speed_cap is not None:
-            n_move = stretched_ticks(self, np.asarray(q_from), np.asarray(q_to), n_move,
-                                     self._speed_cap)  # fmt: skip
-        dq = np.abs(np.asarray(q_to, dtype=float) - np.asarray(q_from, dtype=float))
-        return dq / self.dt if n_move <= 1 else 1.875 * dq / (n_move * self.dt)
+        _, n_move = move_ticks(self, q_from, q_to)
+        return peak_speed(q_from, q_to, n_move, self.dt)
 
     def limit_speed(self, qd_max) -> None:
         """Stretch every later ``command`` in time to stay within ``qd_max`` (rad/s per joint,
-        None: no limit) and the torque limits (:func:`stretched_ticks`)."""
+        None: no limit) and the torque limits
+        (:func:`vqtam.robot.plants.time_scaling.stretched_ticks`)."""
         self._speed_cap = None if qd_max is None else np.asarray(qd_max, dtype=float).copy()
 
     def reset(self, q) -> None:
@@ -346,39 +342,6 @@ simulate_move`, the default); False: tick by tick in Python through the toolbox'
         self._ref = self._q.copy()
 
     # ------------------------------------------------------------------ internals
-    def _gains(self, gains) -> tuple[np.ndarray, np.ndarray]:
-        w, z = self.bandwidth, self.damping
-        if gains is not None:
-            try:
-                kp, kd = gains
-            except (TypeError, ValueError):
-                raise ValueError(f"gains must be a pair (kp, kd), got {gains!r}") from None
-            kp = check_array(np.broadcast_to(kp, self._n), "gains kp", ndim=1)
-            kd = check_array(np.broadcast_to(kd, self._n), "gains kd", ndim=1)
-            return kp.copy(), kd.copy()
-        kp, kd = np.full(self._n, w * w), np.full(self._n, 2.0 * z * w)
-        if self.controller == "pd_gravity":
-            m_diag = np.diag(self._nominal_model.inertia(self._q))
-            kp, kd = kp * m_diag, kd * m_diag
-        return kp, kd
-
-    def _reference(self, q_from, q_to, n: int, n_move: int) -> tuple[np.ndarray, ...]:
-        qr = np.empty((n, self._n))
-        qdr = np.zeros((n, self._n))
-        qddr = np.zeros((n, self._n))
-        if n_move <= 1:
-            qr[:] = q_to
-        else:
-            from ..paths.quintic import jtraj
-
-            # with a time vector jtraj scales by its last value, T = n_move * dt
-            traj = jtraj(q_from, q_to, np.arange(1, n_move + 1) * self.dt)
-            qr[:n_move] = traj.q
-            qdr[:n_move] = traj.qd
-            qddr[:n_move] = traj.qdd
-            qr[n_move:] = q_to
-        return qr, qdr, qddr
-
     def _simulate(self, ref: tuple[np.ndarray, ...]) -> None:
         q, qd = self._q.copy(), self._qd.copy()
         qd_peak, err_peak = self._peaks
@@ -419,42 +382,11 @@ gains, dt, settle_time, move_fraction, q0, payload_position, record
         no limits (an explicit opt-out, recorded in the log's meta).
     """
 
-    def __init__(
-        self,
-        payload_kg: float = 0.0,
-        mass_error_pct: float = 0.0,
-        inertia_error_pct: float = 0.0,
-        friction: bool = False,
-        controller: str = "computed_torque",
-        bandwidth: float = 30.0,
-        damping: float = 1.0,
-        gains=None,
-        dt: float = 1e-3,
-        settle_time: float = 1.0,
-        move_fraction: float = 0.7,
-        q0=None,
-        payload_position=(0.0, 0.0, 0.0),
-        record: bool = False,
-        torque_limits: Any = "auto",
-    ) -> None:
-        super().__init__(
-            "Puma560",
-            payload_kg=payload_kg,
-            mass_error_pct=mass_error_pct,
-            inertia_error_pct=inertia_error_pct,
-            friction=friction,
-            controller=controller,
-            bandwidth=bandwidth,
-            damping=damping,
-            gains=gains,
-            dt=dt,
-            settle_time=settle_time,
-            move_fraction=move_fraction,
-            q0=q0,
-            payload_position=payload_position,
-            record=record,
-            torque_limits=torque_limits,
-        )
+    def __init__(self, **params: Any) -> None:
+        for name in ("robot", "armature"):  # the preset's own (the PUMA has its rotor inertia)
+            if name in params:
+                raise TypeError(f"DynamicPuma() got an unexpected keyword argument {name!r}")
+        super().__init__("Puma560", **params)
 
     def __repr__(self) -> str:
         return (
@@ -462,3 +394,14 @@ gains, dt, settle_time, move_fraction, q0, payload_position, record
             f"inertia_error_pct={self.inertia_error_pct!r}, friction={self.friction!r}, "
             f"controller={self.controller!r}, settle_time={self.settle_time!r})"
         )
+
+
+def _preset_signature() -> inspect.Signature:
+    """DynamicArm's keyword parameters without ``robot`` and ``armature`` (for ``help``)."""
+    arm = inspect.signature(DynamicArm.__init__)
+    self_, *rest = arm.parameters.values()
+    keep = [p.replace(kind=p.KEYWORD_ONLY) for p in rest if p.name not in ("robot", "armature")]
+    return arm.replace(parameters=[self_, *keep])
+
+
+DynamicPuma.__init__.__signature__ = _preset_signature()  # type: ignore[attr-defined]
