@@ -322,3 +322,30 @@ def test_the_lasa_numbers_are_a_fresh_run_of_two_shapes_at_this_commit():
 if __name__ == "__main__":  # rewrite the baseline of typed numbers (only ever lower it)
     BASELINE.write_text(json.dumps(typed_counts(ROOT), indent=1, sort_keys=True) + "\n")
     print(f"wrote {BASELINE}", file=sys.stderr)
+
+
+def test_one_helper_renders_both_parametrised_families_and_names_a_bad_part():
+    from vqtam.report.docs_blocks import machine_text, render_entry
+
+    entries = {"a.b": {"x": 1}, "a": {"x": 2}}
+
+    def parts(e):
+        return {"": lambda: f"body {e['x']}", "run": lambda: "the run"}
+
+    def footer(k, e):
+        return f"from {k}"
+
+    assert render_entry("f:a", entries, parts, footer, key="k") == "body 2\n\n*from a*\n"
+    # the key keeps its dots when the part is split at the last one (dense run names)
+    assert render_entry("f:a.b.run", entries, parts, footer, key="k", last_dot=True) == (
+        "the run\n\n*from a.b*\n"
+    )
+    with pytest.raises(ValueError, match=r"block f:a.nope: part must be one of \['', 'run'\]"):
+        render_entry("f:a.nope", entries, parts, footer, key="k")
+    with pytest.raises(ValueError, match="table must be one of"):
+        render("dense:default.nope", load_numbers(ROOT / FAMILIES["dense"].numbers))
+    with pytest.raises(ValueError, match="part must be one of"):
+        render("perf:core.nope", load_numbers(ROOT / FAMILIES["perf"].numbers))
+    t = {"cpus": 2, "processor": "x86_64", "load_average": [1.5, 0.25, 0.0]}
+    assert machine_text(t) == "2 CPUs (x86_64), load average 1.5/0.25/0 (1/5/15 min)"
+    assert "load average - (" in machine_text({**t, "load_average": None})

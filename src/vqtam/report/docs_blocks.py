@@ -29,7 +29,7 @@ import platform
 import re
 import tempfile
 import time
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -44,8 +44,10 @@ __all__ = [
     "family_of",
     "load_numbers",
     "machine_record",
+    "machine_text",
     "main",
     "render",
+    "render_entry",
     "update_docs",
     "update_family",
     "update_text",
@@ -164,6 +166,63 @@ def render(block: str, numbers: dict) -> str:
         )
     text = _renderer(family).render(block, numbers)
     return text if text.endswith("\n") else text + "\n"
+
+
+def render_entry(
+    name: str,
+    entries: Mapping[str, dict],
+    parts: Callable[[dict], Mapping[str, Callable[[], str]]],
+    footer: Callable[[str, dict], str],
+    *,
+    key: str,
+    part: str = "part",
+    pattern: str = "",
+    last_dot: bool = False,
+) -> str:
+    """The Markdown of a parametrised block ``FAMILY:KEY.PART`` of a family's renderer.
+
+    Parameters
+    ----------
+    name : str
+        The block's name.
+    entries : mapping
+        KEY -> the entry the block shows (a benchmark, a run) of the family's numbers.
+    parts : callable (entry) -> mapping
+        The entry's parts: PART -> a callable giving its Markdown (``""``: the block without
+        ``.PART``).
+    footer : callable (KEY, entry) -> str
+        The line under the body, in italics (where the numbers come from, how to rewrite).
+    key, part : str
+        What KEY and PART are called in the error naming a bad one.
+    pattern : str
+        The block's form, for that error (``"dense:RUN.TABLE"``).
+    last_dot : bool
+        Split KEY from PART at the last dot (default: the first).
+    """
+    what = name.split(":", 1)[1]
+    entry_key, _, part_name = what.rpartition(".") if last_dot else what.partition(".")
+    shown = f" ({pattern})" if pattern else ""
+    if entry_key not in entries:
+        raise ValueError(
+            f"block {name}: {key} must be one of {sorted(entries)}{shown}, got {entry_key!r}"
+        )
+    entry = entries[entry_key]
+    bodies = parts(entry)
+    if part_name not in bodies:
+        raise ValueError(
+            f"block {name}: {part} must be one of {sorted(bodies)}{shown}, got {part_name!r}"
+        )
+    return f"{bodies[part_name]()}\n\n*{footer(entry_key, entry)}*\n"
+
+
+def machine_text(conditions: Mapping, missing: str = "-") -> str:
+    """``"2 CPUs (x86_64), load average 1.2/0.8/0.5 (1/5/15 min)"`` from a
+    :func:`machine_record` (``missing``: the load when none was recorded)."""
+    load = conditions.get("load_average")
+    load = "/".join(f"{x:g}" for x in load) if load else missing
+    return (
+        f"{conditions['cpus']} CPUs ({conditions['processor']}), load average {load} (1/5/15 min)"
+    )
 
 
 # ---------------------------------------------------------------------------- numbers files

@@ -110,8 +110,9 @@ def _table(rows: list[list[str]], head=HEAD) -> str:
 
 
 def _run(bench: dict) -> str:
+    from .docs_blocks import machine_text
+
     t = bench["conditions"]
-    load = "/".join(f"{x:g}" for x in t["load_average"]) if t.get("load_average") else "-"
     other = t.get("other_cpu_share")
     other = (
         ""
@@ -123,29 +124,27 @@ def _run(bench: dict) -> str:
     versions = ", ".join(f"{k} {v}" for k, v in sorted(t.get("versions", {}).items()))
     notes = "".join(f"\n- {line}" for line in bench.get("notes", []))
     return (
-        f"`{bench['command']}` on {t['date']}: {t['cpus']} CPUs ({t['processor']}), load "
-        f"average {load} (1/5/15 min){other}, benchmark wall time {t['wall_s']:.1f} s; "
-        f"Python {t['python']}{', ' + versions if versions else ''}.{notes}"
+        f"`{bench['command']}` on {t['date']}: {machine_text(t)}{other}, benchmark wall time "
+        f"{t['wall_s']:.1f} s; Python {t['python']}{', ' + versions if versions else ''}."
+        f"{notes}"
     )
 
 
 def render(name: str, numbers: dict) -> str:
     """The Markdown of block ``perf:BENCH`` or ``perf:BENCH.run``."""
-    what = name.split(":", 1)[1]
-    bench_name, _, part = what.partition(".")
-    benches = numbers.get("benchmarks", {})
-    if bench_name not in benches:
-        raise ValueError(
-            f"block {name}: benchmark must be one of {sorted(benches)}, got {bench_name!r}"
-        )
-    bench = benches[bench_name]
-    if part == "":
-        body = _table(bench["rows"], bench.get("head", HEAD))
-    elif part == "run":
-        body = _run(bench)
-    else:
-        raise ValueError(f"block {name}: part must be '' or 'run', got {part!r}")
-    return (
-        f"{body}\n\n*Generated from `docs/perf_numbers.json` (machine-dependent; never checked "
-        f"against a fresh run); rewrite with `{bench['command']}`.*\n"
+    from .docs_blocks import render_entry
+
+    return render_entry(
+        name,
+        numbers.get("benchmarks", {}),
+        lambda bench: {
+            "": lambda: _table(bench["rows"], bench.get("head", HEAD)),
+            "run": lambda: _run(bench),
+        },
+        lambda _, bench: (
+            "Generated from `docs/perf_numbers.json` (machine-dependent; never checked against "
+            f"a fresh run); rewrite with `{bench['command']}`."
+        ),
+        key="benchmark",
+        pattern="perf:BENCH or perf:BENCH.run",
     )

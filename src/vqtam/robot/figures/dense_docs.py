@@ -108,40 +108,39 @@ def _summary(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def _run(n: dict, run: dict) -> str:
+def _run(run: dict) -> str:
+    from ...report.docs_blocks import machine_text
+
     t = run["timings"]
-    load = "/".join(f"{x:g}" for x in t["load_average"]) if t.get("load_average") else "-"
     s = ", ".join(f"{k} {v}" for k, v in sorted(run["settings"].items()))
     return (
         f"`{run['command']}`: {sum(len(v) for v in run['tables'].values())} runs in "
-        f"{t['total_s']:.0f} s wall time on {t['cpus']} CPUs ({t['processor']}), load average "
-        f"{load} (1/5/15 min), {t['date']}; settings: {s}."
+        f"{t['total_s']:.0f} s wall time on {machine_text(t)}, {t['date']}; settings: {s}."
     )
+
+
+def _parts(run: dict) -> dict:
+    tables = run["tables"]
+    parts = {table: (lambda rows=rows: _table(rows)) for table, rows in tables.items()}
+    parts["summary"] = lambda: _summary(tables.get("main", []))
+    parts["run"] = lambda: _run(run)
+    return parts
 
 
 def render(name: str, numbers: dict) -> str:
     """The Markdown of block ``dense:RUN.TABLE`` (``TABLE``: a table, ``summary`` or ``run``)."""
-    what = name.split(":", 1)[1]
-    run_name, _, table = what.rpartition(".")
-    runs = numbers.get("runs", {})
-    if run_name not in runs:
-        raise ValueError(
-            f"block {name}: run must be one of {sorted(runs)} (dense:RUN.TABLE), got {run_name!r}"
-        )
-    run = runs[run_name]
-    tables = run["tables"]
-    if table == "summary":
-        body = _summary(tables.get("main", []))
-    elif table == "run":
-        body = _run(numbers, run)
-    elif table in tables:
-        body = _table(tables[table])
-    else:
-        raise ValueError(
-            f"block {name}: table must be one of {sorted([*tables, 'summary', 'run'])}, "
-            f"got {table!r}"
-        )
-    return (
-        f"{body}\n\n*Generated from `docs/dense_numbers.json` (run `{run_name}`); rewrite with "
-        f"`{run['command']}`.*\n"
+    from ...report.docs_blocks import render_entry
+
+    return render_entry(
+        name,
+        numbers.get("runs", {}),
+        _parts,
+        lambda run_name, run: (
+            f"Generated from `docs/dense_numbers.json` (run `{run_name}`); rewrite with "
+            f"`{run['command']}`."
+        ),
+        key="run",
+        part="table",
+        pattern="dense:RUN.TABLE",
+        last_dot=True,
     )
