@@ -195,3 +195,84 @@ def test_ik_paths_step_bound_is_mm_on_the_slider():
         ik_path("Stanford", [T.t], [T.R], q0=q0)
     q = ik_path("Stanford", [T.t], [T.R], q0=q0, max_step=np.deg2rad(120.0))
     assert np.allclose(q[0], q1, atol=1e-5)
+
+
+def _novel_model(qe=0.01):
+    from types import SimpleNamespace
+
+    return SimpleNamespace(estimator_=SimpleNamespace(quantization_error_=qe), novelty=len)
+
+
+def test_the_novelty_rule_never_sums_radians_and_metres_on_the_stanford():
+    plant = KinematicArm("Stanford", 0.0)
+    q = plant.read().q
+    # one distance over the delay vector would add joint 3's metres to the others' radians
+    with pytest.raises(
+        ValueError, match=r"novelty_threshold must be None or 'auto'.*joint\(s\) 3"
+    ):
+        Supervisor(novelty_threshold=0.5).reset(plant, _novel_model(), q, None)
+    sup = Supervisor()  # "auto": off on this arm, and the log says why
+    sup.reset(plant, _novel_model(), q, None)
+    assert sup.novelty_threshold_ is None and not sup.needs_novelty
+    assert sup.info()["novelty_rule"].startswith("off: prismatic joint(s) 3 (m)")
+    puma = KinematicArm("Puma560", 0.0)
+    sup.reset(puma, _novel_model(), puma.read().q, None)  # a revolute arm keeps the rule
+    assert sup.novelty_threshold_ == pytest.approx(0.03 + np.deg2rad(5.0))
+    assert "novelty_rule" not in sup.info()
+
+
+def test_a_reproduction_on_the_stanford_logs_the_novelty_rule_off(tmp_path):
+    via = _cycle(KinematicArm("Stanford"))
+    model = vqtam.TrajectoryModel(memory=2, random_state=0).fit(via, cyclic=True)
+    plant = KinematicArm("Stanford", 0.0, q0=via[0])
+    log = reproduce(model, plant, model.start_histories_[0], 4, Supervisor(), tmp_path / "r.csv")
+    assert log.completed, log.stop_message
+    assert log.meta["novelty_threshold"] is None and "metres" in log.meta["novelty_rule"]
+    assert read_log(tmp_path / "r.csv").meta["novelty_rule"] == log.meta["novelty_rule"]
+
+
+def test_an_all_prismatic_arms_novelty_margin_is_millimetres():
+    from vqtam.robot.safety.thresholds import novelty_unit, resolve_novelty
+
+    margin = np.deg2rad(5.0)  # "5 deg" of margin: 5 mm on a slider (it was 87 mm)
+    got = resolve_novelty("auto", _novel_model(0.002), 3.0, margin, [True, True])
+    assert got == pytest.approx(0.006 + 0.005)
+    assert resolve_novelty("auto", _novel_model(0.002), 3.0, margin, [False, False]) == (
+        pytest.approx(0.006 + margin)
+    )
+    assert [novelty_unit(p) for p in ([False], [True, True], [True, False])] == [
+        "rad",
+        "m",
+        "mixed",
+    ]
+
+
+def _stanford_eight(name):
+    from vqtam.robot.paths.eights import Eight
+
+    joints = np.vstack(
+        [_cycle(KinematicArm("Stanford"), 8), _cycle(KinematicArm("Stanford"), 8)[:1]]
+    )
+    return Eight(name, "a test eight", joints, np.zeros((9, 3)), np.eye(3), robot="Stanford")
+
+
+def test_teach_list_gives_the_sliders_span_in_mm(monkeypatch, capsys):
+    import vqtam.robot
+    import vqtam.robot.paths.placement as placement
+
+    for where in (vqtam.robot, placement):  # wherever the command looks the eight up
+        monkeypatch.setattr(where, "eight_for", lambda robot, name: _stanford_eight(name))
+    assert main(["teach", "--list", "--robot", "Stanford"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert len(lines) == 4
+    # joint 3 moves +-40 mm: 80 mm (as degrees it read "5", 0.08 rad)
+    assert all("joint spans 34 deg, 23 deg, 80 mm, 29 deg," in ln for ln in lines), lines
+    assert repr(_stanford_eight("x")).endswith("80 mm, 29 deg, 17 deg, 11 deg)")
+
+
+def test_teach_list_names_an_eight_that_does_not_fit_instead_of_failing(capsys):
+    assert main(["teach", "--list", "--robot", "Stanford"]) == 0  # it stopped at the first
+    out = capsys.readouterr().out
+    for name in vqtam.robot.EIGHT_NAMES:
+        assert name in out
+    assert "does not fit this arm" in out

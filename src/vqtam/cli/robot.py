@@ -54,10 +54,9 @@ def _cmd_teach(args: argparse.Namespace) -> int:
 
     robot = _robot_name(args)
     if args.list:
-        for name in EIGHT_NAMES:
-            e = eight_for(robot, name)
-            span = ", ".join(f"{s:.0f}" for s in np.rad2deg(np.ptp(e.joints, axis=0)))
-            print(f"{e.name:22s} {e.description} (joint spans {span} deg)")
+        from ..robot.paths.placement import eight_listing
+
+        print("\n".join(eight_listing(robot)))
         return 0
     sources = [s for s in (args.eight, args.csv, args.via, args.bag) if s is not None]
     if len(sources) != 1:

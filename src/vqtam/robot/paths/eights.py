@@ -152,12 +152,19 @@ class Eight:
     scale: float = 1.0
 
     def __repr__(self) -> str:
-        span = np.rad2deg(np.ptp(self.joints, axis=0))
         on = "" if self.robot == "Puma560" and self.scale == 1.0 else f" on {self.robot}"
-        return (
-            f"Eight({self.name!r}{on}, 9 states, joint spans "
-            f"{', '.join(f'{s:.0f}' for s in span)} deg)"
-        )
+        return f"Eight({self.name!r}{on}, 9 states, joint spans {self.span_text()})"
+
+    def span_text(self, prismatic=None) -> str:
+        """How far each joint moves, for people (deg; mm on a prismatic joint, ``prismatic``
+        default the arm's): :func:`vqtam.robot.plants.joint_units.format_spans`."""
+        from ..plants.joint_units import format_spans, prismatic_joints
+
+        if prismatic is None and self.robot != "Puma560":
+            from ..plants.arms import resolve_arm
+
+            prismatic = prismatic_joints(resolve_arm(self.robot), self.joints.shape[1])
+        return format_spans(np.ptp(self.joints, axis=0), prismatic)
 
     @property
     def n_states(self) -> int:

@@ -31,7 +31,7 @@ from ..plants.arms import arm_name, nominal_pose, resolve_arm
 from .eights import _CROSSING, _N_CYCLE, EIGHT_NAMES, Eight, _shape_parts, get_eight
 from .ik import UnreachableError, ik_path
 
-__all__ = ["SCALES", "eight_for", "place_eight"]
+__all__ = ["SCALES", "eight_for", "eight_listing", "place_eight"]
 
 #: Sizes tried, relative to the benchmark's eights, when ``scale`` is not given.
 SCALES = (1.0, 0.75, 0.5, 0.35)
@@ -169,3 +169,21 @@ def eight_for(robot: Any, name: str) -> Eight:
     if isinstance(robot, str):
         return _placed(label, name)
     return place_eight(robot, name)
+
+
+def eight_listing(robot: Any) -> list[str]:
+    """One line per eight for ``robot`` (``vqtam teach --list``): its name, path and joint
+    spans (deg on revolute joints, mm on prismatic ones), or why it does not fit the arm."""
+    from ..plants.joint_units import prismatic_joints
+
+    model = resolve_arm(robot)
+    lines = []
+    for name in EIGHT_NAMES:
+        try:
+            e = eight_for(robot, name)
+        except UnreachableError as exc:
+            lines.append(f"{name:22s} does not fit this arm: {exc}")
+            continue
+        spans = e.span_text(prismatic_joints(model, e.joints.shape[1]))
+        lines.append(f"{e.name:22s} {e.description} (joint spans {spans})")
+    return lines

@@ -28,6 +28,7 @@ __all__ = [
     "DEG",
     "MM",
     "format_joint",
+    "format_spans",
     "from_display",
     "per_joint",
     "per_kind",
@@ -95,6 +96,18 @@ def format_joint(value: float, prismatic: bool = False, digits: int = 2) -> str:
     if prismatic:
         return f"{value * _MM_PER_M:.{digits}f} {MM}"
     return f"{value * _DEG_PER_RAD:.{digits}f} {DEG}"
+
+
+def format_spans(values, prismatic=None, digits: int = 0) -> str:
+    """One value per joint (rad / m) for people: ``"12, 30, 8 deg"`` on a revolute arm, each
+    with its unit where a joint is prismatic (``"12 deg, 30 deg, 80 mm"``)."""
+    values = np.asarray(values, dtype=float).ravel()
+    prismatic = np.zeros(values.size, dtype=bool) if prismatic is None else prismatic
+    shown = to_display(values, prismatic)
+    if not np.any(prismatic):
+        return f"{', '.join(f'{v:.{digits}f}' for v in shown)} {DEG}"
+    units = unit_labels(prismatic)
+    return ", ".join(f"{v:.{digits}f} {u}" for v, u in zip(shown, units, strict=True))
 
 
 def per_joint(value, prismatic) -> np.ndarray:

@@ -129,11 +129,13 @@ class SetpointRules:
             and novelty is not None
             and (not np.isfinite(novelty) or novelty > self.novelty_threshold_)
         ):
-            return Stop(
-                "novelty",
-                f"the measured history is {novelty:.4f} rad from its winner, above the novelty "
-                f"threshold {self.novelty_threshold_:.4f} rad" + self._start_hint(),
-            )
+            if getattr(self, "novelty_unit_", "rad") == "m":
+                far = f"{1e3 * novelty:.2f} mm from its winner, above the novelty threshold "
+                far += f"{1e3 * self.novelty_threshold_:.2f} mm"
+            else:
+                far = f"{novelty:.4f} rad from its winner, above the novelty threshold "
+                far += f"{self.novelty_threshold_:.4f} rad"
+            return Stop("novelty", f"the measured history is {far}" + self._start_hint())
         stop = self._limits(sp, "setpoint")
         if stop is not None:
             return stop

@@ -76,7 +76,8 @@ novelty
     above ``novelty_threshold``; ``"auto"``: ``novelty_factor`` times the training
     quantisation error (``model.estimator_.quantization_error_``, the mean distance of the
     training inputs to their winners) plus ``novelty_margin``, which covers the tracking and
-    measurement noise a quantisation error of nearly zero would not.
+    measurement noise a quantisation error of nearly zero would not (off on an arm with both
+    revolute and prismatic joints: the distance would sum rad and m).
 """
 
 from __future__ import annotations
@@ -89,6 +90,7 @@ import numpy as np
 from ..._validation import check_choice, check_int, check_real
 from ..plants.joint_units import per_joint, prismatic_joints
 from ..plants.obstacles import Obstacle, parse_obstacle
+from . import thresholds as th
 from .motion_rules import MotionRules
 from .rules import STOP_REASONS, Stop, resolve_speed
 from .setpoint_rules import SPEED_POLICIES, SetpointRules
@@ -137,7 +139,8 @@ class Supervisor(SetpointRules, MotionRules):
     velocity_factor : float, default=1.5
     velocity_margin : float, default=2 deg (in radians)
     novelty_threshold : float, "auto" or None, default="auto"
-        Bound on the distance to the winner, units of the states (radians).
+        Bound on the distance to the winner, units of the states (rad; m on an all-prismatic
+        arm; on a mixed arm refused, ``"auto"`` off, :func:`.thresholds.resolve_novelty`).
     novelty_factor : float, default=3.0
     novelty_margin : float, default=5 deg (in radians)
     swept : bool, default=True
@@ -377,8 +380,10 @@ class Supervisor(SetpointRules, MotionRules):
             per_joint(self.velocity_margin, pris),
         )
         self.novelty_threshold_ = resolve_novelty(
-            self.novelty_threshold, model, self.novelty_factor, self.novelty_margin
+            self.novelty_threshold, model, self.novelty_factor, self.novelty_margin, pris
         )
+        self.novelty_off_ = th.novelty_off_reason(self.novelty_threshold, pris)
+        self.novelty_unit_ = th.novelty_unit(pris)
         self.echo_readings_ = resolve_echo(self.echo_readings, plant)
         speed = self.max_joint_speed
         if not (speed is None or isinstance(speed, str)):
@@ -417,4 +422,5 @@ class Supervisor(SetpointRules, MotionRules):
             "echo_readings": self.echo_readings_,
             "command_timeout": self.command_timeout,
             "speed_policy": getattr(self, "speed_policy_", None),
+            **({"novelty_rule": self.novelty_off_} if getattr(self, "novelty_off_", None) else {}),
         }

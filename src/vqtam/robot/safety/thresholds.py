@@ -13,10 +13,14 @@ from typing import Any
 
 import numpy as np
 
+from ..plants.joint_units import per_joint
+
 __all__ = [
     "ECHO_READINGS_AUTO",
     "check_positive",
     "check_qlim",
+    "novelty_off_reason",
+    "novelty_unit",
     "resolve_echo",
     "resolve_novelty",
     "resolve_step",
@@ -97,20 +101,70 @@ def resolve_step(
     return factor * np.max(steps, axis=0) + margin
 
 
-def resolve_novelty(spec: Any, model: Any, factor: float, margin: float) -> float | None:
+def resolve_novelty(
+    spec: Any, model: Any, factor: float, margin: float, prismatic: Any = None
+) -> float | None:
     """The novelty threshold in force (units of the states), or None (rule off).
 
     ``"auto"``: ``factor`` x the training quantisation error (the mean distance of the training
     inputs to their winners, eq. 6 metric) + ``margin``; None for a model without one.
+
+    Units (``prismatic``, one bool per joint, :mod:`vqtam.robot.plants.joint_units`): the
+    novelty is one Euclidean distance over the whole delay vector, so it has one unit only
+    when every joint has the same kind. On a revolute arm it is in radians (``margin`` too);
+    on an all-prismatic arm in metres, and ``margin`` (an angle) counts as the same number of
+    millimetres (:func:`~vqtam.robot.plants.joint_units.per_joint`). On an arm with both kinds
+    it would sum radians and metres, which vqtam never does: an explicit threshold is refused
+    (ValueError naming the joints) and ``"auto"`` switches the rule off, with the reason
+    :func:`novelty_off_reason` gives (recorded in the log's meta).
     """
     if spec is None:
+        return None
+    kinds = _novelty_kinds(prismatic)
+    if kinds == "mixed":
+        if not isinstance(spec, str):
+            raise ValueError(
+                f"novelty_threshold must be None or 'auto' on this arm, got {spec!r}: "
+                + _mixed_reason(prismatic)
+                + "; pass novelty_threshold=None (CLI: --no-novelty)"
+            )
         return None
     if not isinstance(spec, str):
         return float(spec)
     qe = getattr(getattr(model, "estimator_", None), "quantization_error_", None)
     if qe is None or not callable(getattr(model, "novelty", None)):
         return None
+    if kinds == "m":
+        margin = float(per_joint(margin, [True])[0])  # x deg -> x mm
     return factor * float(qe) + margin
+
+
+def novelty_unit(prismatic: Any = None) -> str:
+    """The unit of the novelty distance on an arm: ``"rad"``, ``"m"`` or ``"mixed"``."""
+    return _novelty_kinds(prismatic)
+
+
+def novelty_off_reason(spec: Any, prismatic: Any = None) -> str | None:
+    """Why ``novelty_threshold=spec`` leaves the rule off on this arm (None: it does not)."""
+    if isinstance(spec, str) and _novelty_kinds(prismatic) == "mixed":
+        return "off: " + _mixed_reason(prismatic)
+    return None
+
+
+def _novelty_kinds(prismatic: Any) -> str:
+    pris = np.zeros(0, dtype=bool) if prismatic is None else np.asarray(prismatic, dtype=bool)
+    if pris.size == 0 or not pris.any():
+        return "rad"
+    return "m" if pris.all() else "mixed"
+
+
+def _mixed_reason(prismatic: Any) -> str:
+    joints = ", ".join(str(j + 1) for j in np.flatnonzero(np.asarray(prismatic, dtype=bool)))
+    return (
+        f"prismatic joint(s) {joints} (m) beside revolute ones (rad): the novelty is one "
+        "distance over the whole delay vector and would sum radians and metres (vqtam judges "
+        "the two kinds apart, deg and mm, never summed)"
+    )
 
 
 def resolve_echo(spec: Any, plant: Any) -> int | None:
