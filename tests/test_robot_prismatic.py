@@ -276,3 +276,17 @@ def test_teach_list_names_an_eight_that_does_not_fit_instead_of_failing(capsys):
     for name in vqtam.robot.EIGHT_NAMES:
         assert name in out
     assert "does not fit this arm" in out
+
+
+def test_a_novelty_stop_on_an_all_prismatic_arm_is_in_mm():
+    from types import SimpleNamespace
+
+    gantry = SimpleNamespace(  # two sliders, nothing else: a driver with no robot model
+        n_joints=2, qlim=np.array([[0.0, 0.0], [0.5, 0.5]]), prismatic=[True, True], robot=None
+    )
+    sup = Supervisor(max_joint_speed=None)
+    sup.reset(gantry, _novel_model(0.002), np.array([0.2, 0.2]), None)
+    assert sup.novelty_threshold_ == pytest.approx(0.006 + 0.005)
+    stop = sup.check_setpoint(np.array([0.2, 0.2]), novelty=0.02)
+    assert stop.reason == "novelty"
+    assert "20.00 mm from its winner, above the novelty threshold 11.00 mm" in stop.message
