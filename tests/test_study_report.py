@@ -33,6 +33,9 @@ def test_the_report_embeds_every_figure_and_states_every_claim(tiny_study, tmp_p
     for name in ("headline", "e3_noise", "e7_costs", "runs_E2", "versions"):
         assert (out / "tables" / f"{name}.csv").exists()
     assert timings["trials"] == 1.0 and timings["report (write)"] > 0
+    # the budget table shows the report's own work beside the trials'
+    assert "| report: figures |" in md and "| report: verdict stability |" in md
+    assert timings["verdict stability and figures"] > 0 and "claims" in timings
 
 
 def test_headline_and_raw_tables(tiny_study):

@@ -28,9 +28,11 @@ __all__ = [
     "NOT_JUDGED_TABLES",
     "N_RESAMPLES",
     "Stability",
+    "Tally",
     "bootstrap_verdicts",
     "mark_second_seed_set",
     "resample_tables",
+    "resample_verdicts",
     "stability_text",
 ]
 
@@ -128,6 +130,90 @@ def resample_tables(tables: dict, rng: np.random.Generator, _index_cache=None) -
     return out
 
 
+def resample_verdicts(
+    result: Any,
+    observed: dict[str, str],
+    resamples: range,
+    specs: list[ClaimSpec] | None = None,
+) -> Tally:
+    """The verdicts of the resamples ``resamples`` (a part of :func:`bootstrap_verdicts`).
+
+    Resample ``b`` draws from its own stream (spawn key ``(SEED_KEY, b)``), so the parts of
+    a bootstrap can run anywhere, in any order: :meth:`Tally.merge` of the parts in the
+    order of their ranges is the tally of the whole range.
+
+    Parameters
+    ----------
+    result : StudyResult
+    observed : dict of str -> str
+        Claim id -> its verdict on the measured records.
+    resamples : range
+        The resample indices to judge.
+    specs : list of ClaimSpec, optional
+        Default: the registered :data:`CLAIMS`.
+    """
+    specs = specs if specs is not None else list(CLAIMS)
+    tally = Tally({s.id: Counter() for s in specs}, {s.id: {} for s in specs})
+    index = _index(result.tables)
+    base = int(getattr(result.settings, "base_seed", 0))
+    for b in resamples:
+        rng = np.random.default_rng(np.random.SeedSequence(base, spawn_key=(SEED_KEY, b)))
+        tables = resample_tables(result.tables, rng, index)
+        for s in specs:
+            if observed.get(s.id) in ("not tested", "not testable"):
+                tally.counts[s.id][observed[s.id]] += 1
+                continue
+            values = s.numbers(tables, result.settings)
+            verdict, says = s.judge(values)
+            tally.counts[s.id][verdict] += 1
+            if verdict not in tally.readings[s.id]:
+                tally.readings[s.id][verdict] = says.format_map(_Values(values))
+    return tally
+
+
+@dataclass
+class Tally:
+    """Verdict counts of some resamples, and what each verdict said the first time.
+
+    Attributes
+    ----------
+    counts : dict of str -> Counter
+        Claim id -> verdict -> resamples giving it.
+    readings : dict of str -> dict of str -> str
+        Claim id -> verdict -> its reading in the first resample giving it.
+    """
+
+    counts: dict[str, Counter]
+    readings: dict[str, dict[str, str]]
+
+    def merge(self, later: Tally) -> Tally:
+        """This tally followed by ``later``'s (resamples after this one's): a new Tally."""
+        ids = list(dict.fromkeys([*self.counts, *later.counts]))
+        # Counter + Counter keeps this tally's first-seen order, then later's new verdicts
+        counts = {k: self.counts.get(k, Counter()) + later.counts.get(k, Counter()) for k in ids}
+        readings = {k: {**later.readings.get(k, {}), **self.readings.get(k, {})} for k in ids}
+        return Tally(counts, readings)
+
+    def stabilities(self, observed: dict[str, str]) -> dict[str, Stability]:
+        """Claim id -> :class:`Stability` of its observed verdict among these resamples."""
+        out = {}
+        for cid, counts in self.counts.items():
+            n = sum(counts.values())
+            v = observed.get(cid, "")
+            share = counts[v] / n if n else 1.0
+            others = [(k, c) for k, c in counts.most_common() if k != v]
+            flips = others[0][0] if others else ""
+            out[cid] = Stability(
+                share=share,
+                n_resamples=n,
+                counts=dict(counts),
+                fragile=share < FRAGILE_BELOW,
+                flips_to=flips,
+                flip_reading=self.readings[cid].get(flips, ""),
+            )
+        return out
+
+
 def bootstrap_verdicts(
     result: Any,
     claims: list[Claim],
@@ -145,41 +231,15 @@ def bootstrap_verdicts(
         0 gives every verdict share 1.0 from no resample.
     specs : list of ClaimSpec, optional
         Default: the registered :data:`CLAIMS`.
+
+    See Also
+    --------
+    resample_verdicts : a part of the resamples (the report runs the parts in its workers,
+        :mod:`vqtam.study.report.render`).
     """
-    specs = specs if specs is not None else list(CLAIMS)
     observed = {c.id: c.verdict for c in claims}
-    counts: dict[str, Counter] = {s.id: Counter() for s in specs}
-    readings: dict[str, dict[str, str]] = {s.id: {} for s in specs}
-    index = _index(result.tables)
-    base = int(getattr(result.settings, "base_seed", 0))
-    for b in range(int(n_resamples)):
-        rng = np.random.default_rng(np.random.SeedSequence(base, spawn_key=(SEED_KEY, b)))
-        tables = resample_tables(result.tables, rng, index)
-        for s in specs:
-            if observed.get(s.id) in ("not tested", "not testable"):
-                counts[s.id][observed[s.id]] += 1
-                continue
-            values = s.numbers(tables, result.settings)
-            verdict, says = s.judge(values)
-            counts[s.id][verdict] += 1
-            if verdict not in readings[s.id]:
-                readings[s.id][verdict] = says.format_map(_Values(values))
-    out = {}
-    for s in specs:
-        n = sum(counts[s.id].values())
-        v = observed.get(s.id, "")
-        share = counts[s.id][v] / n if n else 1.0
-        others = [(k, c) for k, c in counts[s.id].most_common() if k != v]
-        flips = others[0][0] if others else ""
-        out[s.id] = Stability(
-            share=share,
-            n_resamples=n,
-            counts=dict(counts[s.id]),
-            fragile=share < FRAGILE_BELOW,
-            flips_to=flips,
-            flip_reading=readings[s.id].get(flips, ""),
-        )
-    return out
+    tally = resample_verdicts(result, observed, range(int(n_resamples)), specs)
+    return tally.stabilities(observed)
 
 
 def mark_second_seed_set(claims: list[Claim], base_seed: int, other: list[Claim]) -> None:

@@ -3,6 +3,8 @@
 =========================  ======================================================================
 :mod:`.write`              :func:`write_study_report`: the sections in order, the figures, the
 files
+:mod:`.render`             the figures (:data:`FIGURES`) and the verdicts' bootstrap as tasks on
+                           the study's workers, after the trials
 :mod:`.paper`              the sections on the paper's own experiments (E1-E5, Figs. 3-5)
 :mod:`.beyond`             the sections beyond the paper (E6-E9), the claims, limits, settings
 :mod:`.tables`             the context every section reads, and its tables

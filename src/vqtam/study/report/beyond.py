@@ -274,9 +274,10 @@ def settings(ctx: Context) -> Section:
             table(
                 "budget",
                 budget_rows,
-                caption="Where the trials' time went, per experiment (CPU and wall seconds "
-                "summed over the trials, which run in parallel; numba's first-call "
-                "compilation on its own row)",
+                caption="Where the time went, per experiment (CPU and wall seconds summed "
+                "over the trials, which run in parallel, and over the report's own tasks, "
+                "its figures and its verdicts' stability; numba's first-call compilation on "
+                "its own row)",
             ),
             table("settings", settings_rows, caption="Settings"),
             table("versions", version_rows, caption="Software"),

@@ -92,18 +92,24 @@ def _place_numbers(fig, labels) -> None:
     figure and tries a few offsets around it: a desired state's number takes the free offset
     nearest above it (the least covered one if none is free), a reproduced step's number is
     left out when no offset is free.
+
+    A number's box is measured once (one text, one layout) and moved to each offset: a text's
+    window extent is its layout's box translated to its position, so the candidate boxes are
+    arithmetic, and their cover of the boxes already taken is computed for all offsets at
+    once (:func:`_covers`; before, one text and one Python loop over every taken box per
+    offset, 0.9 s of the figure's 2 s).
     """
     from mpl_toolkits.mplot3d import proj3d
 
-    from .figure_check import boxes_overlap, drawn_texts
+    from .figure_check import drawn_texts
 
-    taken = [box for _, box in drawn_texts(fig)]
+    taken = [box.extents for _, box in drawn_texts(fig)]
     fig.set_layout_engine("none")
     renderer = fig.canvas.get_renderer()
     w, h = fig.bbox.width, fig.bbox.height
     d = 6.0 * fig.dpi / 72.0
-    desired_offsets = [(0, d), (-d, d), (d, d), (-1.3 * d, 0), (1.3 * d, 0), (0, -d)]
-    step_offsets = [(0, -d), (d, -d), (-d, -d), (1.3 * d, 0), (-1.3 * d, 0), (0, d)]
+    desired_offsets = np.array([(0, d), (-d, d), (d, d), (-1.3 * d, 0), (1.3 * d, 0), (0, -d)])
+    step_offsets = np.array([(0, -d), (d, -d), (-d, -d), (1.3 * d, 0), (-1.3 * d, 0), (0, d)])
     for ax, desired, steps in labels:
         frame = ax.bbox
         proj = ax.get_proj()
@@ -116,31 +122,53 @@ def _place_numbers(fig, labels) -> None:
                     continue
                 px, py, _ = proj3d.proj_transform(x, y, z, proj)
                 X, Y = ax.transData.transform((px, py))
-                best = None
-                for dx, dy in offsets:
-                    t = fig.text(
-                        (X + dx) / w, (Y + dy) / h, text, color=color, fontsize=size,
-                        ha="center", va="center",
-                    )  # fmt: skip
-                    box = t.get_window_extent(renderer)
-                    inside = frame.x0 <= box.x0 and box.x1 <= frame.x1
-                    inside = inside and frame.y0 <= box.y0 and box.y1 <= frame.y1
-                    cover = sum(
-                        max(0.0, min(box.x1, b.x1) - max(box.x0, b.x0))
-                        * max(0.0, min(box.y1, b.y1) - max(box.y0, b.y0))
-                        for b in taken
-                        if boxes_overlap(box, b)
-                    )
-                    if inside and cover == 0.0:
-                        if best is not None:
-                            best[0].remove()
-                        best = (t, box, 0.0)
-                        break
-                    if must and (best is None or cover < best[2]):
-                        if best is not None:
-                            best[0].remove()
-                        best = (t, box, cover)
-                    else:
-                        t.remove()
-                if best is not None:
-                    taken.append(best[1])
+                at = np.column_stack(((X + offsets[:, 0]) / w, (Y + offsets[:, 1]) / h))
+                t = fig.text(
+                    *at[0], text, color=color, fontsize=size, ha="center", va="center"
+                )  # fmt: skip
+                first = np.asarray(t.get_window_extent(renderer).extents)
+                pos = fig.transFigure.transform(at)  # where each offset puts the text, px
+                boxes = first + np.tile(pos - pos[0], 2)  # (n_offsets, 4): x0, y0, x1, y1
+                inside = (
+                    (frame.x0 <= boxes[:, 0])
+                    & (boxes[:, 2] <= frame.x1)
+                    & (frame.y0 <= boxes[:, 1])
+                    & (boxes[:, 3] <= frame.y1)
+                )
+                cover = _covers(boxes, np.asarray(taken, dtype=float).reshape(-1, 4))
+                free = np.flatnonzero(inside & (cover == 0.0))
+                if free.size:
+                    k = int(free[0])
+                elif must:
+                    k = int(np.argmin(cover))  # the first of the least covered
+                else:
+                    t.remove()
+                    continue
+                t.set_position(tuple(at[k]))
+                taken.append(boxes[k])
+
+
+def _covers(boxes: np.ndarray, taken: np.ndarray) -> np.ndarray:
+    """Area of each candidate box covered by the taken boxes, px^2.
+
+    Parameters
+    ----------
+    boxes : ndarray, shape (n_boxes, 4)
+        Candidates as ``(x0, y0, x1, y1)`` in display pixels.
+    taken : ndarray, shape (n_taken, 4)
+        Boxes already drawn, the same way.
+
+    Returns
+    -------
+    ndarray, shape (n_boxes,)
+        Summed intersection areas with the taken boxes that overlap a candidate by more
+        than :data:`~vqtam.study.report.figure_check.TOLERANCE_PX` both ways
+        (:func:`~vqtam.study.report.figure_check.boxes_overlap`); 0 when it is free.
+    """
+    from .figure_check import TOLERANCE_PX
+
+    b, o = boxes[:, None, :], taken[None, :, :]
+    dx = np.minimum(b[..., 2], o[..., 2]) - np.maximum(b[..., 0], o[..., 0])
+    dy = np.minimum(b[..., 3], o[..., 3]) - np.maximum(b[..., 1], o[..., 1])
+    hit = (dx > TOLERANCE_PX) & (dy > TOLERANCE_PX)
+    return np.where(hit, dx * dy, 0.0).sum(axis=1)
