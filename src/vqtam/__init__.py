@@ -15,13 +15,36 @@ crossing_curve   generated self-crossing trajectories (vqtam.curves)
 """
 
 from ._version import __version__
-from .curves import crossing_curve
-from .estimator import VQTAM
-from .io import load
-from .memory import delay_embed
-from .metrics import nrmse, quantization_error, topographic_error
-from .model_selection import LeaveOneDemonstrationOut
-from .trajectory import TrajectoryModel
+
+#: Public name -> the module that defines it, imported at the name's first use (PEP 562):
+#: ``import vqtam.cli`` then costs numpy, not scikit-learn, scipy.stats and numba (about 2 s
+#: of CPU), so that ``vqtam paper`` can start its worker processes while it imports the rest.
+_LAZY = {
+    "crossing_curve": ".curves",
+    "VQTAM": ".estimator",
+    "load": ".io",
+    "delay_embed": ".memory",
+    "nrmse": ".metrics",
+    "quantization_error": ".metrics",
+    "topographic_error": ".metrics",
+    "LeaveOneDemonstrationOut": ".model_selection",
+    "TrajectoryModel": ".trajectory",
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(_LAZY[name], __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_LAZY})
+
 
 __all__ = [
     "VQTAM",

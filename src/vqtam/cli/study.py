@@ -50,6 +50,33 @@ def _warm_up() -> None:
         pass
 
 
+def _import_study() -> int:
+    """In a worker: import what the study's trials import (the stack, about 2 s of CPU)."""
+    from ..study.runner import run  # noqa: F401
+
+    return os.getpid()
+
+
+def _start_workers(n_jobs: int) -> None:
+    """Start the study's ``n_jobs`` joblib workers and have each import the study.
+
+    Run on a thread while this process imports the study itself: the workers' imports then
+    overlap this one's instead of following it (``import vqtam.cli`` imports numpy alone, the
+    package's public names are loaded at first use). The trials reuse these workers (joblib's
+    reusable loky executor, same ``n_jobs``); a failure here only means that the trials start
+    their workers themselves.
+    """
+    try:
+        from joblib import Parallel, delayed
+
+        from .._workers import run_in_worker
+
+        me = os.getpid()
+        Parallel(n_jobs=n_jobs)(delayed(run_in_worker)(me, _import_study) for _ in range(n_jobs))
+    except Exception:
+        pass
+
+
 def _positive(text: str) -> int:
     try:
         value = int(text)
@@ -146,15 +173,24 @@ def _cmd_paper(args: argparse.Namespace) -> int:
         if not args.no_progress:
             print(f"Dask scheduler {args.dask_scheduler}: {n_workers} workers", file=sys.stderr)
 
-    from ..study import StudySettings, run_study, write_study_report
-
-    settings = (StudySettings.quick if args.quick else StudySettings.default)(args.seeds)
-    settings = settings.with_plant(args.plant)
     n_jobs = args.jobs or _default_jobs()
     cores = os.cpu_count() or 1
     if n_jobs > cores and args.dask_scheduler is None:
         print(f"vqtam paper: --jobs {n_jobs}: capped at the {cores} cores here", file=sys.stderr)
         n_jobs = cores
+    spawn = None
+    if n_jobs > 1 and args.dask_scheduler is None:
+        import threading
+
+        spawn = threading.Thread(target=_start_workers, args=(n_jobs,), daemon=True)
+        spawn.start()
+
+    from ..study import StudySettings, run_study, write_study_report
+
+    settings = (StudySettings.quick if args.quick else StudySettings.default)(args.seeds)
+    settings = settings.with_plant(args.plant)
+    if spawn is not None:
+        spawn.join()
     warm = None
     if n_jobs > 1 or args.dask_scheduler is not None:
         import threading
