@@ -7,7 +7,8 @@ Usage::
 Every number, string and list of the two files must be identical, bit for bit, except what a
 run measures of the machine rather than of the robot: wall-clock and CPU times (keys ending in
 ``_s``, ``_ms``, ``_us``, with or without ``_median``, keys with ``seconds``, the whole
-``timings_s`` block, the budget table's shares of those times, ``*_share_pct``, and the whole
+``timings_s`` block and the ``timings`` table, whose parts are named by how the run was
+laid out, the budget table's shares of those times, ``*_share_pct``, and the whole
 budget tables, ``budget`` and ``runs_budget``: they also count the trials that compiled numba
 kernels, which depends on the machine's cache, not on the robot) and the ``command`` line (its
 ``--out`` differs). CI runs the quick study
@@ -26,7 +27,7 @@ from pathlib import Path
 
 _TIMING = re.compile(
     r"(^|_)(s|ms|us)(_median)?$|_share_pct$|seconds|^timings_s$|^command$"
-    r"|^(runs_)?budget$"
+    r"|^(runs_)?budget$|^timings$"
 )
 
 

@@ -32,3 +32,10 @@ def test_the_budget_tables_are_the_machine_not_the_robot():
     assert same_numbers.differences(a, b) == []
     b["tables"]["E2"] = [{"memory": 2}]  # the robot's tables still count
     assert same_numbers.differences(a, b) == ["/tables/E2: only in B"]
+
+
+def test_the_timings_table_is_the_machine_not_the_robot():
+    # its parts are named by how the run was laid out (the report's tasks, issue 17)
+    a = {"tables": {"timings": [{"part": "verdict stability", "seconds": 1.0}]}}
+    b = {"tables": {"timings": [{"part": "claims", "seconds": 0.1}, {"part": "x"}]}}
+    assert same_numbers.differences(a, b) == []
