@@ -78,7 +78,7 @@ def test_the_study_times_every_experiment_and_the_report_shows_the_shares(tiny_s
     } <= names
     sec = report_beyond.settings(Context(tiny_study, [], {}))
     (shown,) = [t for t in sec.items if isinstance(t, Table) and t.name == "budget"]
-    assert "Where the trials' time went" in shown.caption
+    assert "Where the time went" in shown.caption and "report's own tasks" in shown.caption
     cols, rows = shown.normalised()
     assert {"experiment", "cpu_s", "cpu_share_pct", "wall_s", "wall_share_pct"} <= set(cols)
     assert len(rows) == len(names)

@@ -97,7 +97,7 @@ def _place_numbers(fig, labels) -> None:
     window extent is its layout's box translated to its position, so the candidate boxes are
     arithmetic, and their cover of the boxes already taken is computed for all offsets at
     once (:func:`_covers`; before, one text and one Python loop over every taken box per
-    offset, 0.9 s of the figure's 2 s).
+    offset: the lead's profile of the figure, `_place_numbers` in `cProfile`).
     """
     from mpl_toolkits.mplot3d import proj3d
 

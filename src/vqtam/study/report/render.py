@@ -6,12 +6,13 @@ every figure (:data:`FIGURES`) and the bootstrap of the verdicts
 both as one round of tasks on the study's joblib workers (:func:`vqtam.study.runner.sweep.
 run_trials`): one task per figure and one per part of the resamples, the longest first, so
 that the two workers stay busy until the end. Before, the parent ran the bootstrap alone while
-the workers waited (6.7 s of the full study's wall time, docs/performance.md) and then drew
-the figures in two fixed groups.
+the workers waited (the report's former "verdict stability" part) and then drew the figures
+in two fixed groups.
 
 The result goes to the workers once: it is pickled to a private temporary file and each
 worker loads it at its first task (:func:`_study`), not with every task (the full study's
-result is about 3 MB, 0.1 s to unpickle). What the tasks return does not depend on where
+result is about 3 MB, ``len(pickle.dumps(result))``, and a tenth of a second of CPU to
+unpickle in each task otherwise). What the tasks return does not depend on where
 they ran: a figure is drawn alone in its own style context, and resample b draws from its own
 random stream whichever part it is in, so the report is the same with 1 or N jobs.
 """
