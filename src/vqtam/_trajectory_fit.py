@@ -9,6 +9,7 @@ pairs (with the labels of :mod:`vqtam._trajectory_context`), every fitted attrib
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from typing import Any
 
@@ -19,7 +20,7 @@ from ._trajectory_context import ContextTable
 from ._validation import _sk_array, check_choice, check_int
 from .estimator import VQTAM
 from .memory import choose_lag, delay_embed, history_length, hold_goal, prepare_sequences
-from .sizing import PAPER, PRESETS, data_sizes, map_size_problem
+from .sizing import PAPER, PRESETS, MapSizeWarning, data_sizes, map_size_problem
 
 __all__ = ["TrainingSet", "demonstrations", "fit_model", "map_params"]
 
@@ -109,15 +110,20 @@ def map_params(preset: str, given: dict[str, Any], n_pairs: int) -> dict[str, An
     return {**base, **given}
 
 
-def fit_model(model: Any, X: Any, cyclic: Any) -> str:
-    """Fit ``model`` (a :class:`vqtam.TrajectoryModel`) on X in place.
+def fit_model(model: Any, X: Any, y: Any, cyclic: Any) -> None:
+    """Fit ``model`` (a :class:`vqtam.TrajectoryModel`) on X in place (its ``fit``).
 
     Sets every fitted attribute (``estimator_``, ``vqtam_params_``, ``context_table_``,
     ``lag_``, ``n_history_``, ``n_dims_``, ``n_features_in_``, ``cyclic_``,
-    ``start_histories_``, ``training_sequences_``, ``arrival_``) and returns
-    :func:`vqtam.sizing.map_size_problem`'s line (empty when the map fits its data), for the
-    caller to warn with.
+    ``start_histories_``, ``training_sequences_``, ``arrival_``) and warns
+    (:class:`vqtam.sizing.MapSizeWarning`, at the caller of ``fit``) with
+    :func:`vqtam.sizing.map_size_problem`'s line when the map is too small for its data.
+    ``y`` is scikit-learn's target, ignored; a bool there is a ``cyclic`` passed by position.
     """
+    if isinstance(y, (bool, np.bool_)):
+        raise TypeError(
+            f"fit's second argument is y (ignored), got {y!r}: pass cyclic={y!r} by keyword"
+        )
     check_choice(model.preset, "preset", PRESETS)
     data = TrainingSet.build(X, model.memory, cyclic, model.lag, model.preset)
     table = ContextTable.fit(model.context, data.x_in, len(data.sequences))
@@ -132,4 +138,6 @@ def fit_model(model: Any, X: Any, cyclic: Any) -> str:
     model.start_histories_ = data.starts
     model.training_sequences_ = data.training
     model.arrival_ = Arrival.of(model)
-    return map_size_problem(model)
+    problem = map_size_problem(model)
+    if problem:
+        warnings.warn(problem, MapSizeWarning, stacklevel=3)

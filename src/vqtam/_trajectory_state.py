@@ -3,8 +3,11 @@
 :class:`TrajectoryCodec` says what a fitted trajectory model consists of (its map's state, the
 delay line, the training sequences, the context table) and rebuilds and checks a model from
 it. :mod:`vqtam.io` writes and reads that state as an ``.npz`` file; a pickle holds the same
-state (``TrajectoryModel.__getstate__``), so the derived arrays (the start windows, the map's
-caches) are rebuilt on load in both cases, never stored.
+state (:func:`getstate`, the model's ``__getstate__``), so the derived arrays (the start
+windows, the map's caches) are rebuilt on load in both cases, never stored.
+
+The model's persistence methods are the functions of this room, named in its class body
+(``__getstate__ = getstate``, ...), not inherited: the class says where they live.
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from sklearn.base import BaseEstimator
 
 from ._trajectory_arrival import Arrival
 from ._trajectory_context import ContextTable
@@ -19,7 +23,7 @@ from ._validation import check_fitted
 from .estimator import VQTAM
 from .memory import history_length, start_histories
 
-__all__ = ["TrajectoryCodec"]
+__all__ = ["TrajectoryCodec", "getstate", "setstate"]
 
 
 def _json_params(params: dict) -> dict:
@@ -113,3 +117,18 @@ class TrajectoryCodec:
         model.__dict__.update(fitted.__dict__)
         model.__dict__.update(state["_params"])  # random_state and arrays exactly as given
         return True
+
+
+def getstate(model: Any) -> dict:
+    """``__getstate__`` of a trajectory model: a fitted one pickles what the .npz file holds
+    (:meth:`TrajectoryCodec.pickled`), derived arrays rebuilt on load; an unfitted one its
+    parameters (scikit-learn's state)."""
+    if "estimator_" not in model.__dict__:
+        return BaseEstimator.__getstate__(model)
+    return TrajectoryCodec.pickled(model)
+
+
+def setstate(model: Any, state: dict) -> None:
+    """``__setstate__`` of a trajectory model: the inverse of :func:`getstate`."""
+    if not TrajectoryCodec.unpickle(model, state):
+        BaseEstimator.__setstate__(model, state)

@@ -15,22 +15,24 @@ Beyond the paper: the map is sized from the data (``preset="data"``, :mod:`vqtam
 ``TrajectoryModel.paper()`` is the paper's), the taps may be spaced in time (``lag``), several
 trajectories may share one map with a one-hot label (``context="label"``, :meth:`select`), and
 the model is a scikit-learn estimator (:mod:`vqtam.model_selection`). The class holds the
-parameters and reads the map; its rooms by role: fitting (:mod:`vqtam._trajectory_fit`), the
-context table (:mod:`vqtam._trajectory_context`), the arrival of open trajectories
-(:mod:`vqtam._trajectory_arrival`) and persistence (:mod:`vqtam._trajectory_state`).
+parameters and reads the map (predictions, rollout); the rest lives in rooms by role, each a
+plain module the class calls or names, none importing this one back: fitting
+(:mod:`vqtam._trajectory_fit`: ``fit`` and its warning), the context table
+(:mod:`vqtam._trajectory_context`), the arrival of open trajectories
+(:mod:`vqtam._trajectory_arrival`) and persistence (:mod:`vqtam._trajectory_state`: the .npz
+state and the pickle entries).
 """
 
 from __future__ import annotations
 
 import inspect
-import warnings
 from typing import Any
 
 import numpy as np
 from sklearn.base import BaseEstimator
 
 from ._trajectory_fit import fit_model
-from ._trajectory_state import TrajectoryCodec
+from ._trajectory_state import TrajectoryCodec, getstate, setstate
 from ._validation import check_fitted
 from .estimator import VQTAM
 from .fastpath import one_row_predict
@@ -222,13 +224,7 @@ random_state
             quantisation error comparable to the spacing of successive inputs); the
             message names the fix (:func:`vqtam.sizing.map_size_problem`).
         """
-        if isinstance(y, (bool, np.bool_)):
-            raise TypeError(
-                f"fit's second argument is y (ignored), got {y!r}: pass cyclic={y!r} by keyword"
-            )
-        problem = fit_model(self, X, cyclic)
-        if problem:
-            warnings.warn(problem, MapSizeWarning, stacklevel=2)
+        fit_model(self, X, y, cyclic)
         return self
 
     # ------------------------------------------------------------------ context (labels)
@@ -242,12 +238,6 @@ random_state
         """Training trajectories, the labels of a context model."""
         return self.context_table_.n_labels
 
-    def _context(self, label: Any) -> np.ndarray:
-        return self.context_table_.vector(label)
-
-    def _input(self, history: np.ndarray, label: Any) -> np.ndarray:
-        return self.context_table_.input(history, self.lag_, label)
-
     def select(self, label: int) -> SelectedTrajectory:
         """This model bound to one training trajectory (its context label).
 
@@ -255,13 +245,18 @@ random_state
         ``start_histories_``, ...) so that the robot loop and the study can drive it.
         """
         check_fitted(self, "estimator_")
-        self._context(label)  # validates
+        self.context_table_.vector(label)  # validates
         return SelectedTrajectory(self, int(label))
 
     # ------------------------------------------------------------------ prediction
     def _check_history(self, history, name: str = "history") -> np.ndarray:
         check_fitted(self, "estimator_")
         return check_history(history, self.n_history_, self.n_dims_, name, lag=self.lag_)
+
+    def _row(self, history, label: Any) -> np.ndarray:
+        """x_in of one checked history with its label's context, shape (1, d_in)."""
+        h = self._check_history(history)  # checks the model is fitted first
+        return self.context_table_.input(h, self.lag_, label)[None]
 
     def predict_next(self, history, label: int | None = None) -> np.ndarray:
         """Next state theta_hat(t + 1) from the last states (eq. 13).
@@ -283,8 +278,8 @@ random_state
             one = one_row_predict(self.estimator_, history, self.n_history_)
             if one is not None:  # float64 (memory, n_dims), checked in one compiled call
                 return one
-        h = self._check_history(history)
-        return self.estimator_._predict_checked(self._input(h, label)[None, :])[0]
+        x = self._row(history, label)
+        return self.estimator_._predict_checked(x)[0]
 
     def predict(self, X, label: int | None = None) -> np.ndarray:
         """One-step predictions for many histories, or for states held at rest.
@@ -310,8 +305,8 @@ random_state
 
     def winner(self, history, label: int | None = None) -> int:
         """Index of the winning neuron for a history (n_history_, n_dims)."""
-        h = self._check_history(history)
-        return int(self.estimator_._winners(self._input(h, label)[None, :])[0][0])
+        x = self._row(history, label)
+        return int(self.estimator_._winners(x)[0][0])
 
     def novelty(self, history, label: int | None = None) -> float:
         """Distance of the history's input vector to its winner (units of the states).
@@ -319,8 +314,8 @@ random_state
         Compared with ``estimator_.quantization_error_`` it tells how far a state is from
         anything learned; the robot supervisor stops reproduction when it is too far.
         """
-        h = self._check_history(history)
-        _, d2 = self.estimator_._winners(self._input(h, label)[None, :])
+        x = self._row(history, label)
+        _, d2 = self.estimator_._winners(x)
         return float(np.sqrt(d2[0]))
 
     def rollout(
@@ -359,7 +354,7 @@ random_state
         predict = fast.predict if arrival is None else arrival.predictor(fast, self.estimator_)
         return rollout_delay_line(
             predict,
-            self._input(h, label),
+            self.context_table_.input(h, self.lag_, label),
             self.n_dims_,
             n_steps,
             noise_std=noise_std,
@@ -384,7 +379,7 @@ random_state
             ``reset(history)`` then ``step(theta)`` per control step; see :mod:`vqtam.fastpath`.
         """
         check_fitted(self, "estimator_")
-        context = self._context(label)
+        context = self.context_table_.vector(label)
         fast = self.estimator_.fast_path(
             n_dims=self.n_dims_, n_delay=self.memory * self.n_dims_, lag=self.lag_
         )
@@ -392,31 +387,18 @@ random_state
         return fast
 
     # ------------------------------------------------------------------ persistence
-    #: What a fitted model consists of, and how it is rebuilt (the .npz file and pickles).
-    codec = TrajectoryCodec
-
-    def _get_state(self) -> tuple[dict, dict]:
-        return self.codec.encode(self)
-
-    @classmethod
-    def _from_state(cls, meta: dict, arrays: dict) -> TrajectoryModel:
-        return cls.codec.decode(cls, meta, arrays)
+    # What a fitted model consists of and how it is rebuilt (the .npz file and pickles) is
+    # the persistence room's (:mod:`vqtam._trajectory_state`); the class names its entries.
+    _get_state = TrajectoryCodec.encode
+    _from_state = classmethod(TrajectoryCodec.decode)
+    __getstate__ = getstate
+    __setstate__ = setstate
 
     def save(self, path) -> None:
         """Save to ``path`` (.npz + JSON metadata, atomically); load with :func:`vqtam.load`."""
         from .io import save_model
 
         save_model(self, path)
-
-    def __getstate__(self) -> dict:
-        """A pickle holds what the .npz file holds; derived arrays are rebuilt on load."""
-        if "estimator_" not in self.__dict__:
-            return super().__getstate__()
-        return self.codec.pickled(self)
-
-    def __setstate__(self, state: dict) -> None:
-        if not self.codec.unpickle(self, state):
-            super().__setstate__(state)
 
     def __sklearn_tags__(self):
         tags = super().__sklearn_tags__()
