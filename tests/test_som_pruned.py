@@ -1,5 +1,8 @@
 """The pruned batch pass: skipped neuron blocks never change a winner.
 
+The same holds for the pruned search alone (:func:`vqtam.som.fused.epoch_winners`, the final
+winner pass of ``VQTAM.fit``): its winners are the float64 direct ones in every case below.
+
 :func:`vqtam.som.fused.epoch_sums` with ``blocks`` skips the blocks of lattice neighbours that its
 bound proves hold no candidate of a tile of samples. Its counts must equal the bincount of the
 float64 direct winners exactly and its sums the exhaustive pass's bit for bit (one thread), on
@@ -79,6 +82,10 @@ def _check(X, W, lat, active, mask_w, threads):
         want_sums, want_counts, _ = fused.epoch_sums(search, W)
     win = _direct_winners(W, X, active, mask_w)
     assert np.array_equal(counts, np.bincount(win, minlength=len(W)))
+    # the search alone (VQTAM.fit's final pass): the same winners, written out
+    with threadpool_limits(limits=1, user_api="blas"):
+        pruned_win = fused.epoch_winners(search, W, blocks, np.full(len(X), -1, dtype=np.int64))
+    assert np.array_equal(pruned_win, win)
     assert np.array_equal(counts, want_counts)
     if threads == 1:
         assert np.array_equal(sums, want_sums)
@@ -198,3 +205,20 @@ def test_numpy_probe_counts_the_kernels_columns(data, step):
     assert pruned.kept_fraction(*probe, step) == want
     if data != "uniform" and step == 1:
         assert want < 0.9  # blocks were skipped: the bound's arithmetic was compared
+
+
+def test_the_fit_final_pass_prunes_and_gives_the_exhaustive_statistics():
+    """VQTAM.fit's quantization_error_ comes from the pruned search; it is the exhaustive one."""
+    import vqtam
+    from vqtam.som.train import find_winners
+
+    X = _smooth(4000, seed=5)
+    model = vqtam.VQTAM((10, 10), algorithm="batch", n_iter=5, neighborhood="gaussian",
+                        sigma0=3.0, schedule="exponential", sigma_final=0.5,
+                        init="sample", random_state=0).fit(X[:, :12], X[:, 12:])  # fmt: skip
+    Xa = np.ascontiguousarray(X[:, :12])
+    args = (model.weights_in_, Xa, np.arange(12), np.ones(12))
+    win, d2 = find_winners(*args)
+    pruned_win, pruned_d2 = find_winners(*args, model.lattice_)
+    assert np.array_equal(pruned_win, win) and np.array_equal(pruned_d2, d2)
+    assert model.quantization_error_ == float(np.mean(np.sqrt(d2)))

@@ -147,7 +147,10 @@ class FitMixin:
         self.weights_out_ = np.ascontiguousarray(W[:, d_in:])
 
     def _after_training(self, X: np.ndarray) -> None:
-        """Training-set statistics: quantisation error and the local subspaces."""
-        win, d2 = self._winners(X)
+        """Training-set statistics: quantisation error and the local subspaces.
+
+        The final winner pass skips the lattice blocks that cannot win (the same winners,
+        so the same statistics; issue 18: ``fit`` within 1.15x of ``train_batch``)."""
+        win, d2 = self._winners(X, prune=True)
         self.quantization_error_ = float(np.mean(np.sqrt(d2)))
         self.output_.finish(X, win, self.weights_in_, self.lattice_)

@@ -285,7 +285,9 @@ class VQTAM(RegressorMixin, TransformerMixin, FitMixin, StateMixin, BaseEstimato
         active = np.flatnonzero(mask_in > 0)
         return active, np.ascontiguousarray(mask_in[active])
 
-    def _winners(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _winners(self, X: np.ndarray, prune: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """Winners and squared distances of validated inputs X (n, d_in) on x_in (eq. 6);
+        ``prune``: skip lattice blocks that cannot win (exact; worth it on a trained map)."""
         active, mask_w = self._input_metric()
         if len(X) <= FEW_ROWS:  # the online kernel's own search (compiled already)
             WT = np.ascontiguousarray(self.weights_in_.T)
@@ -293,7 +295,8 @@ class VQTAM(RegressorMixin, TransformerMixin, FitMixin, StateMixin, BaseEstimato
             # array would compile it once more)
             X = X if X.flags.writeable and X.flags.c_contiguous else np.array(X, order="C")
             return winners_few(WT, X, active, mask_w)
-        return find_winners(self.weights_in_, X[:, active], active, mask_w)
+        lattice = self.lattice_ if prune else None
+        return find_winners(self.weights_in_, X[:, active], active, mask_w, lattice)
 
     def _check_X(self, X) -> np.ndarray:
         check_is_fitted(self)

@@ -21,9 +21,9 @@ import numpy as np
 
 from . import kernels, pruned
 from ._parallel import run_parts, split_rows
-from .screen import CHUNK, NO_WINNERS, ScreenedSearch, scratch, screen_core
+from .screen import CHUNK, NO_COUNTS, NO_SUMS, NO_WINNERS, ScreenedSearch, scratch, screen_core
 
-__all__ = ["accumulate_chunk", "epoch_sums"]
+__all__ = ["accumulate_chunk", "epoch_sums", "epoch_winners"]
 
 
 def _reduce(parts: np.ndarray) -> np.ndarray:
@@ -77,27 +77,62 @@ def epoch_sums(
     k = len(bounds) - 1
     sums = np.empty((k, n, d))
     counts = np.empty((k, n))
-    if blocks is not None:
-        perm, starts = blocks
-        vp, C, rho = pruned.prepare_blocks(search, W, perm, starts)
-        consts = pruned.bound_constants(search.X32.shape[1], search.active.size, V)
-        if search.probe_tiles is None:  # the samples' side of the probe, kept for the epochs
-            args = (search.X32, search.U, search.active.size, pruned.PROBE_STEP)
-            search.probe_tiles = pruned.probe_tiles(*args)
-        probe = (search.X32, search.U, V, starts, perm, vp, C, rho, *consts)
-        kept = pruned.kept_fraction(*probe, pruned.PROBE_STEP, tiles=search.probe_tiles)
-        if kept > pruned.PRUNE_BELOW:
-            blocks = None  # little to skip: the exhaustive pass is faster
-    if blocks is not None:
-        WTp = np.ascontiguousarray(WT32[:, perm])
-        head = (X, np.ascontiguousarray(W), search.active, search.mask_w, search.X32, WTp, vp)
-        args = (*head, perm, starts, C, rho, search.U, V)
-        checked = run_parts(pruned.pruned_rows, bounds, *args, sums, counts)
+    pruning = _pruning(search, W, WT32, V, blocks)
+    if pruning is not None:
+        checked = run_parts(pruned.pruned_rows, bounds, *pruning, NO_WINNERS, sums, counts)
         return _reduce(sums), _reduce(counts), int(sum(checked))
     args = (X, np.ascontiguousarray(W), search.active, search.mask_w, search.X32, WT32)
     S, Si = scratch(k, n)
     checked = run_parts(screen_core, bounds, *args, search.U, V, NO_WINNERS, sums, counts, S, Si)
     return _reduce(sums), _reduce(counts), int(sum(checked))
+
+
+def _pruning(search: ScreenedSearch, W, WT32, V, blocks) -> tuple | None:
+    """The leading arguments of :func:`vqtam.som.pruned.pruned_rows` for ``W``, or None when
+    the probe finds little to skip (the exhaustive pass is then faster) or no ``blocks``."""
+    if blocks is None:
+        return None
+    perm, starts = blocks
+    vp, C, rho = pruned.prepare_blocks(search, W, perm, starts)
+    consts = pruned.bound_constants(search.X32.shape[1], search.active.size, V)
+    if search.probe_tiles is None:  # the samples' side of the probe, kept for the epochs
+        args = (search.X32, search.U, search.active.size, pruned.PROBE_STEP)
+        search.probe_tiles = pruned.probe_tiles(*args)
+    probe = (search.X32, search.U, V, starts, perm, vp, C, rho, *consts)
+    if pruned.kept_fraction(*probe, pruned.PROBE_STEP, tiles=search.probe_tiles) > (
+        pruned.PRUNE_BELOW
+    ):
+        return None
+    WTp = np.ascontiguousarray(WT32[:, perm])
+    head = (search.X, np.ascontiguousarray(W), search.active, search.mask_w, search.X32, WTp, vp)
+    return (*head, perm, starts, C, rho, search.U, V)
+
+
+def epoch_winners(search: ScreenedSearch, W: np.ndarray, blocks, out: np.ndarray) -> np.ndarray:
+    """The winner of every sample of ``search`` against ``W`` into ``out`` (int64, n_samples),
+    skipping the neuron blocks that provably hold no candidate, as :func:`epoch_sums` does
+    (the same winners as ``search(W, out)``: exact). BLAS limited to one thread around it.
+
+    Parameters
+    ----------
+    search : ScreenedSearch
+    W : ndarray, shape (n_neurons, n_features)
+    blocks : (perm, starts) or None
+        :func:`vqtam.som.pruned.block_order` of the lattice; None searches exhaustively.
+    out : ndarray of int64, shape (n_samples,)
+
+    Returns
+    -------
+    ``out``
+    """
+    screen = search.weights32(W)
+    pruning = None if screen is None else _pruning(search, W, *screen, blocks)
+    if pruning is None:
+        return search(W, out)
+    bounds = split_rows(len(out), min_rows=4 * CHUNK)
+    checked = run_parts(pruned.pruned_rows, bounds, *pruning, out, NO_SUMS, NO_COUNTS)
+    search.n_rechecked = int(sum(checked))
+    return out
 
 
 def accumulate_chunk(

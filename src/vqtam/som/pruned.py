@@ -247,10 +247,12 @@ def kept_fraction(
 
 @njit(cache=True, nogil=True)
 def pruned_rows(  # pragma: no cover - compiled
-    X, W, active, mask_w, X32, WTp, vp, perm, starts, C, rho, U, V, sums, counts, part, lo, hi,
+    X, W, active, mask_w, X32, WTp, vp, perm, starts, C, rho, U, V, win, sums, counts, part, lo,
+    hi,
 ):  # fmt: skip
     """Sums and counts of rows lo..hi-1 into ``sums[part]``, ``counts[part]`` (see the module
-    docstring); returns the number of rows re-checked in float64."""
+    docstring), or, when ``sums`` is empty, their winners into ``win`` (the search alone, as
+    :func:`vqtam.som.screen.screen_core`); returns the number of rows re-checked in float64."""
     n = WTp.shape[1]
     K = X32.shape[1]
     na = active.shape[0]
@@ -272,10 +274,12 @@ def pruned_rows(  # pragma: no cover - compiled
     kb = np.empty(1, dtype=np.int32)
     kf = kb.view(np.float32)
     big = np.int32(2147483647)
-    for i in range(n):
-        counts[part, i] = 0.0
-        for k in range(d):
-            sums[part, i, k] = 0.0
+    accumulate = sums.shape[0] > 0
+    if accumulate:
+        for i in range(n):
+            counts[part, i] = 0.0
+            for k in range(d):
+                sums[part, i, k] = 0.0
     n_checked = 0
     for s in range(lo, hi, TILE_ROWS):
         e = min(hi, s + TILE_ROWS)
@@ -308,7 +312,7 @@ def pruned_rows(  # pragma: no cover - compiled
             sec = big
             for i in range(ncol):
                 sec = min(sec, Si[r, i] if np.int32(i) != idx else big)
-            win = colmap[idx]
+            j_win = colmap[idx]
             if sec <= tk:
                 n_checked += 1
                 bd = np.inf
@@ -324,8 +328,11 @@ def pruned_rows(  # pragma: no cover - compiled
                         if dsum < bd or (dsum == bd and j < bi):
                             bd = dsum
                             bi = j
-                win = bi
-            counts[part, win] += 1.0
+                j_win = bi
+            if not accumulate:
+                win[row] = j_win
+                continue
+            counts[part, j_win] += 1.0
             for k in range(d):
-                sums[part, win, k] += X[row, k]
+                sums[part, j_win, k] += X[row, k]
     return n_checked

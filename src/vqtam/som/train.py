@@ -11,7 +11,7 @@ from threadpoolctl import threadpool_limits
 
 from . import kernels
 from ._parallel import run_rows
-from .fused import epoch_sums
+from .fused import epoch_sums, epoch_winners
 from .lattice import Lattice
 from .neighborhood import NEIGHBORHOODS, bubble, gaussian, neighborhood_code
 from .pruned import block_order
@@ -95,13 +95,20 @@ _SCREEN_MIN_WORK = 1024
 
 
 def find_winners(
-    W: np.ndarray, Xa: np.ndarray, active: np.ndarray, mask_w: np.ndarray
+    W: np.ndarray,
+    Xa: np.ndarray,
+    active: np.ndarray,
+    mask_w: np.ndarray,
+    lattice: Lattice | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Winners of the rows of ``Xa`` (already restricted to the active features), eq. 6.
 
     Large inputs use :class:`~vqtam.som.screen.ScreenedSearch`, whose winners are identical;
     the distances are then computed in the same direct form, so the result does not depend on
-    the path.
+    the path. With the map's ``lattice`` the search skips the blocks of lattice neighbours
+    that provably hold no candidate, as a batch epoch does (:func:`vqtam.som.fused.
+    epoch_winners`; the same winners): on a trained map and samples along a trajectory most
+    blocks are skipped (``VQTAM.fit``'s final pass for ``quantization_error_``).
 
     Returns
     -------
@@ -115,8 +122,9 @@ def find_winners(
     out = np.empty(len(Xa), dtype=np.int64)
     dist = np.empty(len(Xa))
     if len(Xa) >= _SCREEN_MIN_ROWS and Wa.size >= _SCREEN_MIN_WORK:
+        blocks = None if lattice is None else block_order(lattice.positions)
         with threadpool_limits(limits=1, user_api="blas"):
-            ScreenedSearch(Xa, np.arange(Wa.shape[1]), mask_w)(Wa, out)
+            epoch_winners(ScreenedSearch(Xa, np.arange(Wa.shape[1]), mask_w), Wa, blocks, out)
         run_rows(kernels.winner_sq_dist, len(Xa), Wa, Xa, mask_w, out, dist)
     else:
         WTa = np.ascontiguousarray(Wa.T)
