@@ -2,6 +2,7 @@
 
 =========================  ======================================================================
 :mod:`.supervisor`         :class:`Supervisor`: the rules that stop the loop within a step
+:mod:`.run_setup`          one run's thresholds in force (``reset``) and their record (``info``)
 :mod:`.setpoint_rules`     rules on a setpoint before it is sent
 :mod:`.motion_rules`       rules on a measurement (validity, freshness, the measured motion)
 :mod:`.rules`              stop reasons and the stateless measurement rules

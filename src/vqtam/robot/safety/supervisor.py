@@ -26,7 +26,9 @@ around every command (the loop, :mod:`vqtam.robot.loop.watchdog`)
 
 The rules on a setpoint live in :mod:`vqtam.robot.safety.setpoint_rules`, those on a measurement
 in :mod:`vqtam.robot.safety.motion_rules`, the resolution of
-``"auto"`` thresholds in :mod:`vqtam.robot.safety.thresholds`.
+``"auto"`` thresholds in :mod:`vqtam.robot.safety.thresholds`, and the preparation of one run
+(:meth:`Supervisor.reset`, the thresholds in force; :meth:`Supervisor.info`, their record in the
+log) in :mod:`vqtam.robot.safety.run_setup`. This module holds the parameters and their checks.
 
 A rejected setpoint is never sent; the loop then holds the last safe setpoint (the one whose
 measurement was accepted last) and records the :class:`Stop`.
@@ -88,13 +90,12 @@ from typing import Any
 import numpy as np
 
 from ..._validation import check_choice, check_int, check_real
-from ..plants.joint_units import per_joint, prismatic_joints
 from ..plants.obstacles import Obstacle, parse_obstacle
-from . import thresholds as th
 from .motion_rules import MotionRules
-from .rules import STOP_REASONS, Stop, resolve_speed
+from .rules import STOP_REASONS, Stop
+from .run_setup import RunSetup
 from .setpoint_rules import SPEED_POLICIES, SetpointRules
-from .thresholds import check_positive, check_qlim, resolve_echo, resolve_novelty, resolve_step
+from .thresholds import check_positive
 
 __all__ = ["PUMA560_JOINT_SPEED", "STOP_REASONS", "Stop", "Supervisor"]
 
@@ -115,7 +116,7 @@ GEOMETRIES = {
 }
 
 
-class Supervisor(SetpointRules, MotionRules):
+class Supervisor(SetpointRules, MotionRules, RunSetup):
     """Safety rules of the reproduction loop (see the module docstring).
 
     Parameters
@@ -318,109 +319,6 @@ class Supervisor(SetpointRules, MotionRules):
             f"echo_readings={self.echo_readings!r}, command_timeout={self.command_timeout!r})"
         )
 
-    # ------------------------------------------------------------------ per run
     # the rules: check_setpoint, collision (vqtam.robot.safety.setpoint_rules);
-    # check_measurement and the measured motion (vqtam.robot.safety.motion_rules)
-    @property
-    def needs_novelty(self) -> bool:
-        """Whether the loop must compute the novelty of each history."""
-        return getattr(self, "novelty_threshold_", None) is not None
-
-    def reset(
-        self,
-        plant: Any,
-        model: Any,
-        start_setpoint,
-        start_timestamp: float | None,
-        *,
-        period: float | None = None,
-    ) -> None:
-        """Prepare for one run: resolve thresholds from the plant and the model.
-
-        Parameters
-        ----------
-        plant : Plant
-        model : object with ``predict_next``
-        start_setpoint : array_like, shape (n_joints,)
-            Where the arm starts: the reference of the first velocity check.
-        start_timestamp : float or None
-            Timestamp of the start measurement, if any.
-        period : float, optional
-            Seconds per setpoint when the plant runs at a fixed control period (the time base
-            of the speed rule on setpoints).
-        """
-        self.n_joints_ = int(plant.n_joints)
-        qlim = check_qlim(plant.qlim, self.n_joints_)  # NaN, inf, empty: refused
-        # joint units: a scalar threshold in rad is X deg on a revolute joint, X mm on a
-        # prismatic one (vqtam.robot.plants.joint_units.per_joint)
-        pris = self.prismatic_ = prismatic_joints(plant, self.n_joints_)
-        self.limit_margin_ = (
-            None if self.limit_margin is None else per_joint(self.limit_margin, pris)
-        )
-        self.frozen_motion_ = per_joint(self.frozen_motion, pris)
-        self.max_tracking_error_ = (
-            None if self.max_tracking_error is None else per_joint(self.max_tracking_error, pris)
-        )
-        if self.limit_margin is None:
-            self.qlim_ = None
-        else:
-            self.qlim_ = np.vstack([qlim[0] + self.limit_margin_, qlim[1] - self.limit_margin_])
-        wants_self = self.self_collision and self.geometry == "mesh"
-        self.robot_ = plant.robot if (self.obstacles or wants_self) else None
-        if self.obstacles and self.robot_ is None:
-            raise ValueError("collision checks need a kinematic model: plant.robot is None")
-        step = self.max_joint_step
-        if not (step is None or isinstance(step, str)):
-            step = per_joint(step, pris)
-        self.max_joint_step_ = resolve_step(
-            step,
-            model,
-            self.n_joints_,
-            self.velocity_factor,
-            per_joint(self.velocity_margin, pris),
-        )
-        self.novelty_threshold_ = resolve_novelty(
-            self.novelty_threshold, model, self.novelty_factor, self.novelty_margin, pris
-        )
-        self.novelty_off_ = th.novelty_off_reason(self.novelty_threshold, pris)
-        self.novelty_unit_ = th.novelty_unit(pris)
-        self.echo_readings_ = resolve_echo(self.echo_readings, plant)
-        speed = self.max_joint_speed
-        if not (speed is None or isinstance(speed, str)):
-            speed = per_joint(speed, pris)
-        self.max_joint_speed_ = resolve_speed(speed, plant, self.n_joints_)
-        self.period_ = None if period is None else float(period)
-        self.skeleton_ = self._collision_model(wants_self)
-        self._spacing = (
-            None if not self.swept else (self.sweep_spacing or max(self.link_radius, 1e-3))
-        )
-        self._last_setpoint = np.array(start_setpoint, dtype=float)
-        self._last_timestamp = start_timestamp
-        self._last_q = None
-        self._frozen_count = np.zeros(self.n_joints_, dtype=int)
-        self._frozen_ref = None  # per joint: the setpoint sent with its last measured change
-        self._echo_count = 0
-        self.max_tracking_error_seen_ = 0.0
-        self.tracking_peak_ = np.zeros(self.n_joints_)
-        self.max_following_error_seen_ = 0.0
-        self.peak_speed_seen_ = np.zeros(self.n_joints_)
-        self._setup_speed(plant)
-        self._model, self._n_checked = model, 0  # for the sizing hint of an early novelty stop
-
-    def info(self) -> dict[str, Any]:
-        """The resolved thresholds of the new rules, for the log's metadata."""
-        return {
-            "max_joint_speed": (
-                None if self.max_joint_speed_ is None else self.max_joint_speed_.tolist()
-            ),
-            "swept_collision": bool(self.swept and self.skeleton_ is not None),
-            "collision_model": getattr(self, "collision_model_", None)
-            if self.skeleton_ is not None
-            else None,
-            "frozen_readings": self.frozen_readings,
-            "max_tracking_error": self.max_tracking_error,
-            "echo_readings": self.echo_readings_,
-            "command_timeout": self.command_timeout,
-            "speed_policy": getattr(self, "speed_policy_", None),
-            **({"novelty_rule": self.novelty_off_} if getattr(self, "novelty_off_", None) else {}),
-        }
+    # check_measurement and the measured motion (vqtam.robot.safety.motion_rules);
+    # one run: needs_novelty, reset, info (vqtam.robot.safety.run_setup)
