@@ -10,5 +10,6 @@ implements, the simulated arms (kinematic, dynamic, MuJoCo), the arm models and 
 :mod:`.rigid_body`     the simulated arm with parametric changes (payload, masses, friction)
 :mod:`.arms`           arm models by name; :mod:`.kinematics` forward kinematics on them
 :mod:`.obstacles`      the world around the arm: floor, boxes, spheres
+:mod:`.arm_geometry`   collision capsules of :mod:`.arm_meshes`, fitted by :mod:`.capsule_fit`
 =====================  ==========================================================================
 """

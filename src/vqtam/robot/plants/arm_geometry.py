@@ -28,7 +28,10 @@ Every check on the arm's shape (the supervisor's obstacle and self-collision rul
   link 0), except the pairs closer than 5 cm at the model's working pose or its zero pose
   (the wrist's links, built into each other: MoveIt's "always in collision" rule).
 
-The geometry is computed once per arm and process (``functools.lru_cache``), from the
+The meshes are read by :mod:`vqtam.robot.plants.arm_meshes`, covered by
+:mod:`vqtam.robot.plants.capsule_fit`; this module builds the :class:`ArmGeometry` (the
+skeleton capsules and the self-collision pairs included). The geometry is computed once per
+arm and process (``functools.lru_cache``), from the
 installed files only (nothing is downloaded).
 """
 
@@ -36,10 +39,12 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from .arm_meshes import link_meshes
+from .capsule_fit import fit_capsule, mesh_capsules
 
 __all__ = [
     "SKELETON_RADIUS",
@@ -53,8 +58,6 @@ __all__ = [
 #: Radius of the skeleton capsules of an arm without meshes, metres (an assumption).
 SKELETON_RADIUS = 0.06
 
-_SLABS = (1, 2, 3, 4)
-_PAD = 1e-6  # metres added to every radius: floating-point slack of the cover
 _NEAR = 0.05  # metres: pairs this close at a reference pose are built into each other
 
 
@@ -143,147 +146,6 @@ def _fkine_frames(robot: Any, q: np.ndarray) -> np.ndarray:
     return np.asarray(robot.fkine_all(np.asarray(q, dtype=float)).A, dtype=float)
 
 
-# ---------------------------------------------------------------------- fitting
-def fit_capsule(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
-    """The capsule of least volume (of a few candidates) containing ``points`` (m, 3).
-
-    Returns (p0, p1, r): every point is within r of the segment p0-p1 (tested).
-    """
-    pts = np.asarray(points, dtype=float)
-    c = pts.mean(axis=0)
-    if len(pts) >= 3:
-        _, _, vt = np.linalg.svd(pts - c, full_matrices=False)
-        u, e1, e2 = vt[0], vt[1], np.cross(vt[0], vt[1])
-    else:
-        u, e1, e2 = np.eye(3)
-    rel = pts - c
-    t, x, y = rel @ u, rel @ e1, rel @ e2
-    cx, cy = 0.5 * (x.min() + x.max()), 0.5 * (y.min() + y.max())
-    rho = np.hypot(x - cx, y - cy)
-    base = c + cx * e1 + cy * e2
-    best = None
-    for scale in (1.0, 1.05, 1.15, 1.3, 1.5):
-        r = max(rho.max() * scale, 1e-4)
-        h = np.sqrt(np.maximum(r * r - rho * rho, 0.0))
-        t0, t1 = float(np.min(t + h)), float(np.max(t - h))
-        if t0 > t1:
-            t0 = t1 = 0.5 * (t0 + t1)
-        vol = np.pi * r * r * (t1 - t0) + 4.0 / 3.0 * np.pi * r**3
-        if best is None or vol < best[0]:
-            best = (vol, base + t0 * u, base + t1 * u, r + _PAD)
-    return best[1], best[2], float(best[3])
-
-
-def _subdivide(tri: np.ndarray, max_edge: float) -> np.ndarray:
-    """Split triangles (m, 3, 3) at edge midpoints until no edge is longer than max_edge."""
-    out = []
-    todo = tri
-    for _ in range(12):
-        e = np.linalg.norm(todo - np.roll(todo, 1, axis=1), axis=2).max(axis=1)
-        out.append(todo[e <= max_edge])
-        big = todo[e > max_edge]
-        if not len(big):
-            break
-        a, b, c = big[:, 0], big[:, 1], big[:, 2]
-        ab, bc, ca = (a + b) / 2, (b + c) / 2, (c + a) / 2
-        todo = np.concatenate(
-            [np.stack(s, axis=1) for s in ((a, ab, ca), (ab, b, bc), (ca, bc, c), (ab, bc, ca))]
-        )
-    else:
-        out.append(todo)
-    return np.concatenate(out)
-
-
-def _hull_points(points: np.ndarray) -> np.ndarray:
-    from scipy.spatial import ConvexHull, QhullError
-
-    pts = np.unique(points, axis=0)
-    if len(pts) < 5:
-        return pts
-    try:
-        return pts[ConvexHull(pts).vertices]
-    except QhullError:  # flat or degenerate: all the points
-        return pts
-
-
-def mesh_capsules(tri: np.ndarray) -> list[tuple[np.ndarray, np.ndarray, float]]:
-    """Capsules (p0, p1, r) whose union contains the triangles ``tri`` (m, 3, 3)."""
-    verts = tri.reshape(-1, 3)
-    span = np.ptp(verts, axis=0).max()
-    tri = _subdivide(tri, max(span / 16.0, 1e-3))
-    c = verts.mean(axis=0)
-    _, _, vt = np.linalg.svd(verts - c, full_matrices=False)
-    t = (tri.mean(axis=1) - c) @ vt[0]
-    options = []
-    for k in _SLABS:
-        edges = np.linspace(t.min(), t.max(), k + 1)
-        slab = np.clip(np.searchsorted(edges, t, side="right") - 1, 0, k - 1)
-        caps = [
-            fit_capsule(_hull_points(tri[slab == s].reshape(-1, 3)))
-            for s in range(k)
-            if np.any(slab == s)
-        ]
-        vol = sum(np.pi * r * r * np.linalg.norm(b - a) + 4 / 3 * np.pi * r**3 for a, b, r in caps)
-        options.append((vol, caps))
-    least = min(v for v, _ in options)
-    return next(caps for v, caps in options if v <= 1.08 * least)
-
-
-# ---------------------------------------------------------------------- the arms' meshes
-def _rt(z: float = 0.0, yaw: float = 0.0, y: float = 0.0) -> np.ndarray:
-    c, s = np.cos(yaw), np.sin(yaw)
-    T = np.eye(4)
-    T[:2, :2] = [[c, -s], [s, c]]
-    T[:3, 3] = [0.0, y, z]
-    return T
-
-
-def _mesh_files(name: str) -> list[tuple[int, str, np.ndarray, str]] | None:
-    """(link, file in rtb-data's meshes, placement in the link's frame, label) of an arm."""
-    name = name.replace(" ", "").replace("_", "").lower()  # the toolbox's "Puma 560" too
-    if name == "puma560":
-        labels = ["pedestal", *(f"link {i}" for i in range(1, 6)), "link 6 (gripper)"]
-        return [(i, f"UNIMATE/puma560/link{i}.stl", np.eye(4), labels[i]) for i in range(7)]
-    if name == "panda":
-        out = [(0, "FRANKA-EMIKA/Panda/link0.stl", np.eye(4), "base")]
-        out += [
-            (i, f"FRANKA-EMIKA/Panda/link{i}.stl", np.eye(4), f"link {i}") for i in range(1, 8)
-        ]
-        hand = _rt(0.107, -np.pi / 4)  # the flange, 107 mm along z7, the hand at -45 deg
-        out.append((7, "FRANKA-EMIKA/Panda/hand.stl", hand, "link 7 (hand)"))
-        for w in (0.0, 0.04):  # the fingers closed and fully open (the URDF's range)
-            out.append((7, "FRANKA-EMIKA/Panda/finger.stl", hand @ _rt(0.0584, 0, w), "finger"))
-            out.append(
-                (7, "FRANKA-EMIKA/Panda/finger.stl", hand @ _rt(0.0584, np.pi, -w), "finger")
-            )
-        return out
-    return None
-
-
-def _mesh_root() -> Path:
-    from roboticstoolbox.tools.data import rtb_path_to_datafile  # the rtb-data package
-
-    return Path(rtb_path_to_datafile("meshes"))
-
-
-def _meshes(name: str) -> dict[int, tuple[np.ndarray, str]] | None:
-    from .mujoco.geoms import read_stl
-
-    files = _mesh_files(name)
-    if files is None:
-        return None
-    root = _mesh_root()
-    out: dict[int, list] = {}
-    for link, rel, T, label in files:
-        tri = read_stl(root / rel)
-        tri = tri @ T[:3, :3].T + T[:3, 3]
-        out.setdefault(link, [[], label if "finger" not in label else None])
-        out[link][0].append(tri)
-        if out[link][1] is None or label.startswith("link 7 ("):
-            out[link][1] = label
-    return {k: (np.concatenate(v[0]), v[1] or f"link {k}") for k, v in out.items()}
-
-
 def _skeleton_caps(robot: Any) -> list[tuple[int, int, np.ndarray, np.ndarray, float, str]]:
     """Capsules around the skeleton: the segment between consecutive origins, in the frame
     that keeps it rigid (link j's in standard DH, link j - 1's in modified DH)."""
@@ -356,7 +218,7 @@ def self_pairs(robot: Any, caps) -> list[tuple[int, int]]:
 
 @functools.lru_cache(maxsize=16)
 def _cached(name: str, robot: Any) -> ArmGeometry:
-    meshes = _meshes(name)
+    meshes = link_meshes(name)
     if meshes is not None:
         caps = [
             (link, link, a, b, r, label)
