@@ -46,7 +46,7 @@ def test_preset_paper_gives_the_papers_model_bit_for_bit(tmp_path, eight):
 def test_preset_data_sizes_the_map_from_the_data_and_fits_a_dense_eight(tmp_path):
     eight = _dense_eight(41)
     data = _fit(tmp_path, eight, "--preset", "data")
-    assert data.vqtam_params_["n_neurons"] == 82  # 2 per training pair
+    assert data.vqtam_params_["n_neurons"] == 123  # 3 per training pair
     assert data.vqtam_params_["sigma0"] == 5.0
     paper = _fit(tmp_path, eight, "--preset", "paper")
     assert paper.vqtam_params_["n_neurons"] == 50

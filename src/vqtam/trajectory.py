@@ -83,7 +83,7 @@ class TrajectoryModel(TrajectoryScoreMixin, BaseEstimator):
         1 with ``preset="paper"``. A history then holds (memory - 1) tau + 1 states.
     preset : {"data", "paper"}, default="data"
         Where the settings not given come from. ``"data"``: the map is sized from the
-        training set (:func:`vqtam.sizing.data_sizes`: 2 neurons per training state,
+        training set (:func:`vqtam.sizing.data_sizes`: 3 neurons per training state,
         sigma0 = 5, 300 epochs). ``"paper"``: the paper's configuration
         (:data:`vqtam.sizing.PAPER`: 50 neurons, eta0 = 0.9, sigma0 = 25, T = 5000, bubble,
         lag 1); also ``TrajectoryModel.paper()``.

@@ -65,7 +65,7 @@ __all__ = [
 #: The VQTAM model used by every VQTAM entry: memory 2 on [position, 10 x velocity] states
 #: (chosen on a validation split, see docs/lfd.md) with consecutive taps, and the map sized
 #: from the data as the library's and the CLI's default (``preset="data"``,
-#: :func:`vqtam.sizing.data_sizes`: 2 neurons per training state, sigma0 5, 300 epochs), a map
+#: :func:`vqtam.sizing.data_sizes`: 3 neurons per training state, sigma0 5, 300 epochs), a map
 #: the model does not warn about (no MapSizeWarning: it has a neuron for every state).
 VQTAM_SETTINGS: dict[str, Any] = {
     "memory": 2,
