@@ -9,7 +9,7 @@ changes the crossing's angle). A curve is *off its path* when the free rollout o
 its first window leaves the training states by more than 1 % of a dimension's range
 anywhere: two branches of a crossing on one neuron make it jump lobes or stand still.
 
-Run: ``PYTHONPATH=src python benchmarks/bench_sizing.py [--update-docs .]`` (about two minutes
+Run: ``PYTHONPATH=src python benchmarks/bench_sizing.py [--update-docs .]`` (about 15 s
 on 2 cores). ``--update-docs ROOT`` stores the table as block ``perf:sizing``.
 """
 
