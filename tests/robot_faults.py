@@ -97,6 +97,20 @@ class Replay:
         return self.cycle[(k + 1) % len(self.cycle)]
 
 
+class Playback:
+    """A memory-1 model that plays its states in order and then holds the last one."""
+
+    memory = 1
+
+    def __init__(self, states):
+        self.states, self.k = np.asarray(states, dtype=float), 0
+        self.n_dims_ = self.states.shape[1]
+
+    def predict_next(self, history):
+        self.k += 1
+        return self.states[min(self.k, len(self.states) - 1)]
+
+
 # ---------------------------------------------------------------------------- faults
 def frozen(driver, m):
     """A frozen encoder: the reading before the fault, with a fresh timestamp."""

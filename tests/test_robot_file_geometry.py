@@ -14,6 +14,7 @@ mujoco = pytest.importorskip("mujoco")
 
 import rtbdata  # noqa: E402
 
+from robot_faults import Playback  # noqa: E402
 from test_robot_geometry import mesh_distance  # noqa: E402
 from vqtam.robot import Supervisor, reproduce  # noqa: E402
 from vqtam.robot.plants.arm_geometry import _fkine_frames, arm_geometry  # noqa: E402
@@ -186,17 +187,6 @@ def _tip_ball(robot, g, a, b, radius=0.01):
     return Sphere(tuple(T[:3, :3] @ tip + T[:3, 3]), radius)
 
 
-class _Replay:
-    memory, n_dims_ = 1, 7
-
-    def __init__(self, states):
-        self.states, self.k = np.asarray(states), 0
-
-    def predict_next(self, history):
-        self.k += 1
-        return self.states[min(self.k, len(self.states) - 1)]
-
-
 def _closest(robot, g, trace, ball):
     qs = np.vstack(trace)[::5]
     return min(mesh_distance(robot, g, q, np.array(ball.center)) for q in qs) - ball.radius
@@ -214,7 +204,7 @@ def test_a_ball_on_a_file_arms_link_path_stops_the_run_before_contact():
     )
     plant.settle_time = 0.3
     sup = Supervisor(obstacles=[ball], link_radius=0.02)
-    log = reproduce(_Replay([a, b, b]), plant, a[None, :], 2, sup)
+    log = reproduce(Playback([a, b, b]), plant, a[None, :], 2, sup)
     assert log.stop_reason == "collision" and "link_7" in log.stop_message
     assert _closest(robot, g, plant.trace, ball) > 0  # stopped before contact
     moved = np.rad2deg(np.abs(np.vstack(plant.trace)[:, 0] - a[0]).max())
@@ -238,10 +228,10 @@ def test_a_ball_the_old_skeleton_misses_stops_the_file_arm_before_it_is_sent():
     # the old model (the skeleton, what a file arm used to get) sends the motion
     old = plant_from_file(IIWA, torque_limits=None, **kw)
     sup = Supervisor(obstacles=[ball], link_radius=0.02, geometry="skeleton")
-    reproduce(_Replay([a, b, b]), old, a[None, :], 2, sup)
+    reproduce(Playback([a, b, b]), old, a[None, :], 2, sup)
     assert np.rad2deg(np.vstack(old.trace)[:, 0].max() - a[0]) > 20  # it moved on
     new = plant_from_file(IIWA, torque_limits=None, **kw)
-    log = reproduce(_Replay([a, b, b]), new, a[None, :], 2, Supervisor(obstacles=[ball],
+    log = reproduce(Playback([a, b, b]), new, a[None, :], 2, Supervisor(obstacles=[ball],
                     link_radius=0.02))  # fmt: skip
     assert log.stop_reason == "collision" and "link_6" in log.stop_message
     assert np.rad2deg(np.vstack(new.trace)[:, 0].max() - a[0]) < 1.0  # never sent

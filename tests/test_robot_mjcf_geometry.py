@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 
 mujoco = pytest.importorskip("mujoco")
 
+from robot_faults import Playback  # noqa: E402
 from test_robot_geometry import point_triangle_distance  # noqa: E402
 from vqtam.robot import Supervisor, reproduce  # noqa: E402
 from vqtam.robot.plants.arm_geometry import _fkine_frames, arm_geometry  # noqa: E402
@@ -269,17 +270,6 @@ def test_an_mjcf_that_is_no_chain_of_hinges_is_named_and_runs_without_kinematics
     assert plant_from_file(xml, torque_limits=None).robot is None
 
 
-class _Replay:
-    memory, n_dims_ = 1, 6
-
-    def __init__(self, states):
-        self.states, self.k = np.asarray(states), 0
-
-    def predict_next(self, history):
-        self.k += 1
-        return self.states[min(self.k, len(self.states) - 1)]
-
-
 def test_a_ball_on_an_mjcf_links_path_stops_the_run_before_contact(puma_xml):
     robot = mjcf_robot(puma_xml)
     g = arm_geometry(robot)
@@ -294,7 +284,7 @@ def test_a_ball_on_an_mjcf_links_path_stops_the_run_before_contact(puma_xml):
     plant = plant_from_file(puma_xml, obstacles=[ball], clearance=0.02, q0=a, record=True)
     plant.settle_time = 0.3
     log = reproduce(
-        _Replay([a, b, b]), plant, a[None, :], 2, Supervisor(obstacles=[ball], link_radius=0.02)
+        Playback([a, b, b]), plant, a[None, :], 2, Supervisor(obstacles=[ball], link_radius=0.02)
     )
     assert log.stop_reason == "collision" and "link6" in log.stop_message
     trace = np.vstack(plant.trace)
@@ -302,7 +292,7 @@ def test_a_ball_on_an_mjcf_links_path_stops_the_run_before_contact(puma_xml):
     assert np.rad2deg(np.abs(trace[:, 0] - a[0]).max()) < 1.0  # the motion was never sent
     # without the supervisor, the same motion goes through the ball (MuJoCo stops it there)
     free = plant_from_file(puma_xml, q0=a, record=True, settle_time=0.3)
-    reproduce(_Replay([a, b, b]), free, a[None, :], 2, Supervisor())
+    reproduce(Playback([a, b, b]), free, a[None, :], 2, Supervisor())
     through = np.vstack(free.trace)
     assert min(model.distances(q).min() for q in through[::5]) < 0
 
