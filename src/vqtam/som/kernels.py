@@ -4,6 +4,10 @@ Every kernel has a plain-numpy twin in :mod:`vqtam.som.reference`; the tests che
 give the same winners and the same weights (float64, 1e-10), and they run the kernels once more
 as plain Python with ``NUMBA_DISABLE_JIT=1``.
 
+The winner search lives in :mod:`vqtam.som.winner_kernels` and the distance and argmin both
+share in :mod:`vqtam.som.kernel_primitives`; this module keeps the training kernels and
+re-exports the search under its old names.
+
 Layout: the kernels take the weights transposed, ``WT`` of shape (n_features, n_neurons), so that
 the innermost loops run over neurons in contiguous memory and vectorise.
 
@@ -30,8 +34,19 @@ import math
 import numpy as np
 from numba import njit
 
+from .kernel_primitives import _argmin_keys, _sq_dist
+from .winner_kernels import (
+    FEW_ROWS,
+    winner_one,
+    winner_sq_dist,
+    winners_direct,
+    winners_few,
+    winners_rows,
+)
+
 __all__ = [
     "BUBBLE",
+    "FEW_ROWS",
     "GAUSSIAN",
     "batch_accumulate",
     "exp_nonpositive",
@@ -124,66 +139,6 @@ def exp_nonpositive(x: np.ndarray) -> np.ndarray:
 
 # ---------------------------------------------------------------------------------------------
 # Online training, eqs. 6-8.
-
-
-@njit(cache=True, nogil=True)
-def _sq_dist(WT, X, j, active, mask_w, dist):  # pragma: no cover - compiled
-    """dist[i] = sum_a m_a (X[j, k_a] - WT[k_a, i])^2, summed in the order of ``active``.
-
-    Four features per pass over the neurons: the same additions in the same order as one
-    feature per pass, with a quarter of the loads and stores of ``dist``.
-    """
-    n = WT.shape[1]
-    na = active.shape[0]
-    for i in range(n):
-        dist[i] = 0.0
-    a = 0
-    while a + 4 <= na:
-        k0 = active[a]
-        k1 = active[a + 1]
-        k2 = active[a + 2]
-        k3 = active[a + 3]
-        x0 = X[j, k0]
-        x1 = X[j, k1]
-        x2 = X[j, k2]
-        x3 = X[j, k3]
-        m0 = mask_w[a]
-        m1 = mask_w[a + 1]
-        m2 = mask_w[a + 2]
-        m3 = mask_w[a + 3]
-        for i in range(n):
-            e0 = x0 - WT[k0, i]
-            e1 = x1 - WT[k1, i]
-            e2 = x2 - WT[k2, i]
-            e3 = x3 - WT[k3, i]
-            dist[i] = (((dist[i] + m0 * e0 * e0) + m1 * e1 * e1) + m2 * e2 * e2) + m3 * e3 * e3
-        a += 4
-    while a < na:
-        k = active[a]
-        xk = X[j, k]
-        m = mask_w[a]
-        for i in range(n):
-            e = xk - WT[k, i]
-            dist[i] += m * e * e
-        a += 1
-
-
-@njit(cache=True, nogil=True)
-def _argmin_keys(keys):  # pragma: no cover - compiled
-    """First index of the minimum of ``keys``, the int64 bits of non-negative distances.
-
-    For floats >= +0 the order of the bit patterns is the order of the values, and integer
-    minima vectorise where float ones do not (no fast-math); ties go to the lowest index,
-    exactly like a scan with a strict ``<``.
-    """
-    n = keys.shape[0]
-    mn = keys[0]
-    for i in range(1, n):
-        mn = min(mn, keys[i])
-    win = n
-    for i in range(n):
-        win = min(win, i if keys[i] == mn else n)
-    return win
 
 
 @njit(cache=True, nogil=True)
@@ -282,162 +237,6 @@ def _online_train(  # pragma: no cover - compiled
             lo = min(lo, i if nz else n)
             hi = max(hi, i + 1 if nz else 0)
         _move(WT, X, j, h, lo, hi)  # eqs. 7-8: both parts move towards x(t)
-
-
-# ---------------------------------------------------------------------------------------------
-# Winner search.
-
-
-@njit(cache=True, nogil=True)
-def winner_one(WTa, x, mask_w):  # pragma: no cover - compiled
-    """Winner (eq. 6) of one vector against the active rows of the weights.
-
-    Parameters
-    ----------
-    WTa : ndarray, shape (n_active, n_neurons)
-        Active features of the transposed weights.
-    x : ndarray, shape (n_active,)
-    mask_w : ndarray, shape (n_active,)
-
-    Returns
-    -------
-    int
-    """
-    d, n = WTa.shape
-    win = 0
-    best = np.inf
-    for i in range(n):
-        s = 0.0
-        for a in range(d):
-            diff = x[a] - WTa[a, i]
-            s += mask_w[a] * diff * diff
-        if s < best:
-            best = s
-            win = i
-    return win
-
-
-#: Inputs of at most this many rows take :func:`winners_few`.
-FEW_ROWS = 32
-
-
-def winners_few(
-    WT: np.ndarray, X: np.ndarray, active: np.ndarray, mask_w: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """Winners (eq. 6) of a few rows with the online kernel's own compiled search.
-
-    One call of :func:`_sq_dist` and :func:`_argmin_keys` per row: the same additions in the
-    same order as :func:`winners_rows`, ties to the lowest index, so the same winners and
-    bit-identical distances; after online training it compiles nothing (the quantisation
-    error of a small training set, one row of ``winner``), where :func:`winners_rows` is one
-    more kernel to compile on a cold cache. A few microseconds per row.
-
-    Parameters
-    ----------
-    WT : ndarray, shape (n_features, n_neurons)
-        Transposed weights (C-contiguous float64).
-    X : ndarray, shape (n_samples, n_features)
-        C-contiguous float64.
-    active : ndarray of int64, shape (n_active,)
-    mask_w : ndarray, shape (n_active,)
-
-    Returns
-    -------
-    winners : ndarray of int64, shape (n_samples,)
-    sq_dist : ndarray, shape (n_samples,)
-    """
-    dist = np.empty(WT.shape[1])
-    bits = dist.view(np.int64)
-    win = np.empty(len(X), dtype=np.int64)
-    out = np.empty(len(X))
-    for j in range(len(X)):
-        _sq_dist(WT, X, j, active, mask_w, dist)
-        w = _argmin_keys(bits)
-        win[j] = w
-        out[j] = dist[w]
-    return win, out
-
-
-@njit(cache=True, nogil=True)
-def winners_rows(WTa, Xa, mask_w, out, dist_out, lo, hi):  # pragma: no cover - compiled
-    """Winners (eq. 6) of rows lo..hi-1 of ``Xa``, in the direct difference form.
-
-    The distance of every row is summed over the active features in order, exactly as in the
-    training kernel; ties go to the lowest index. Releases the GIL, so that
-    :func:`vqtam.som._parallel.run_rows` can run parts of the rows in threads.
-
-    Parameters
-    ----------
-    WTa : ndarray, shape (n_active, n_neurons)
-    Xa : ndarray, shape (n_samples, n_active)
-    mask_w : ndarray, shape (n_active,)
-    out : ndarray of int64, shape (n_samples,)
-        Winner index of each row, written in place.
-    dist_out : ndarray, shape (n_samples,)
-        Weighted squared distance to the winner, written in place.
-    lo, hi : int
-        Row range.
-    """
-    d, n = WTa.shape
-    dist = np.empty(n)
-    for r in range(lo, hi):
-        for i in range(n):
-            dist[i] = 0.0
-        for a in range(d):
-            xk = Xa[r, a]
-            m = mask_w[a]
-            for i in range(n):
-                diff = xk - WTa[a, i]
-                dist[i] += m * diff * diff
-        win = 0
-        best = dist[0]
-        for i in range(1, n):
-            if dist[i] < best:
-                best = dist[i]
-                win = i
-        out[r] = win
-        dist_out[r] = best
-
-
-@njit(cache=True, nogil=True)
-def winner_sq_dist(Wa, Xa, mask_w, win, dist_out, lo, hi):  # pragma: no cover - compiled
-    """dist_out[r] = sum_a m_a (Xa[r, a] - Wa[win[r], a])^2 for rows lo..hi-1.
-
-    The same operations in the same order as :func:`winners_rows`, so the distances are
-    bit-identical to the ones it returns for the same winners.
-
-    Parameters
-    ----------
-    Wa : ndarray, shape (n_neurons, n_active)
-    Xa : ndarray, shape (n_samples, n_active)
-    mask_w : ndarray, shape (n_active,)
-    win : ndarray of int64, shape (n_samples,)
-    dist_out : ndarray, shape (n_samples,)
-    lo, hi : int
-    """
-    d = Xa.shape[1]
-    for r in range(lo, hi):
-        i = win[r]
-        s = 0.0
-        for a in range(d):
-            diff = Xa[r, a] - Wa[i, a]
-            s += mask_w[a] * diff * diff
-        dist_out[r] = s
-
-
-@njit(cache=True, nogil=True)
-def winners_direct(WTa, Xa, mask_w, out, dist_out):  # pragma: no cover - compiled
-    """Winners (eq. 6) of all rows of ``Xa``: :func:`winners_rows` over the whole range.
-
-    Parameters
-    ----------
-    WTa : ndarray, shape (n_active, n_neurons)
-    Xa : ndarray, shape (n_samples, n_active)
-    mask_w : ndarray, shape (n_active,)
-    out : ndarray of int64, shape (n_samples,)
-    dist_out : ndarray, shape (n_samples,)
-    """
-    winners_rows(WTa, Xa, mask_w, out, dist_out, 0, Xa.shape[0])
 
 
 # ---------------------------------------------------------------------------------------------
