@@ -206,12 +206,11 @@ def _novel_model(qe=0.01):
 def test_the_novelty_rule_never_sums_radians_and_metres_on_the_stanford():
     plant = KinematicArm("Stanford", 0.0)
     q = plant.read().q
-    # one distance over the delay vector would add joint 3's metres to the others' radians
-    with pytest.raises(
-        ValueError, match=r"novelty_threshold must be None or 'auto'.*joint\(s\) 3"
-    ):
+    # one distance over the delay vector would add joint 3's metres to the others' radians:
+    # a single number is refused, naming the pair to pass (the pair: tests/test_robot_novelty_kinds)
+    with pytest.raises(ValueError, match=r"a pair \(revolute rad, prismatic m\).*joint\(s\) 3"):
         Supervisor(novelty_threshold=0.5).reset(plant, _novel_model(), q, None)
-    sup = Supervisor()  # "auto": off on this arm, and the log says why
+    sup = Supervisor()  # "auto" on a model with no delay vector to split: off, and why
     sup.reset(plant, _novel_model(), q, None)
     assert sup.novelty_threshold_ is None and not sup.needs_novelty
     assert sup.info()["novelty_rule"].startswith("off: prismatic joint(s) 3 (m)")
@@ -221,14 +220,15 @@ def test_the_novelty_rule_never_sums_radians_and_metres_on_the_stanford():
     assert "novelty_rule" not in sup.info()
 
 
-def test_a_reproduction_on_the_stanford_logs_the_novelty_rule_off(tmp_path):
+def test_a_reproduction_on_the_stanford_logs_both_novelty_thresholds(tmp_path):
     via = _cycle(KinematicArm("Stanford"))
     model = vqtam.TrajectoryModel(memory=2, random_state=0).fit(via, cyclic=True)
     plant = KinematicArm("Stanford", 0.0, q0=via[0])
     log = reproduce(model, plant, model.start_histories_[0], 4, Supervisor(), tmp_path / "r.csv")
     assert log.completed, log.stop_message
-    assert log.meta["novelty_threshold"] is None and "metres" in log.meta["novelty_rule"]
-    assert read_log(tmp_path / "r.csv").meta["novelty_rule"] == log.meta["novelty_rule"]
+    got = log.meta["novelty_threshold"]  # the rule is on, one threshold per joint kind
+    assert set(got) == {"revolute_rad", "prismatic_m"} and "novelty_rule" not in log.meta
+    assert read_log(tmp_path / "r.csv").meta["novelty_threshold"] == got
 
 
 def test_an_all_prismatic_arms_novelty_margin_is_millimetres():

@@ -73,7 +73,7 @@ def _run_info(plant, model, sup, n_ticks, move_to_start, info_head, info_tail, m
         **info_head,
         "n_steps_requested": n_ticks,
         "move_to_start": bool(move_to_start),
-        "novelty_threshold": sup.novelty_threshold_,
+        "novelty_threshold": sup.novelty_meta(),
         "max_joint_step": None if sup.max_joint_step_ is None else sup.max_joint_step_.tolist(),
         **sup.info(),
         **info_tail,
@@ -224,7 +224,7 @@ def _run_loop(
         ref = None
         if stop is None:
             try:
-                ref = source(history, qd0, sup.needs_novelty)
+                ref = source(history, qd0, sup.novelty_request)
             except Exception as exc:
                 stop = Stop("model_error", f"{type(exc).__name__}: {exc}")
         meas_q = history[-1].copy()

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..paths.quintic import jtraj
-from .reference import ControlRate
+from .reference import ControlRate, measure_novelty
 
 __all__ = ["INTERPOLATIONS", "SEGMENT_STARTS", "ViaPoints"]
 
@@ -76,7 +76,7 @@ class ViaPoints(ControlRate):
                     self.qd_r = measured_qd.copy()
         self.started = True
         p1 = np.array(self.model.predict_next(self.h), dtype=float).ravel()
-        nov = float(self.model.novelty(self.h)) if self.need_novelty else None
+        nov = measure_novelty(self.model, self.h, self.need_novelty)
         if p1.shape != self.q_r.shape or not np.all(np.isfinite(p1)):
             return p1, nov
         ahead = np.vstack([self.h[1:], p1[None, :]])

@@ -23,7 +23,7 @@ import numpy as np
 
 from ..plants.plant import Plant
 
-__all__ = ["ControlRate", "SetpointSource"]
+__all__ = ["ControlRate", "SetpointSource", "measure_novelty"]
 
 
 class _FastStepper:
@@ -39,8 +39,12 @@ class _FastStepper:
         self.fast = fast
         self.need_novelty = need_novelty
 
-    def _novelty(self) -> float | None:
-        return self.fast.distance if self.need_novelty else None
+    def _novelty(self):
+        if not self.need_novelty:
+            return None
+        if self.need_novelty is True:
+            return self.fast.distance
+        return self.need_novelty.of_fast(self.fast)  # (rad, m): an arm with both kinds
 
     def first(self) -> tuple[np.ndarray, float | None]:
         y = self.fast.predict(self.fast.x_in.copy())
@@ -61,8 +65,7 @@ class _GenericStepper:
 
     def _out(self) -> tuple[np.ndarray, float | None]:
         sp = np.array(self.model.predict_next(self.h), dtype=float).ravel()
-        nov = float(self.model.novelty(self.h)) if self.need_novelty else None
-        return sp, nov
+        return sp, measure_novelty(self.model, self.h, self.need_novelty)
 
     def first(self) -> tuple[np.ndarray, float | None]:
         return self._out()
@@ -71,6 +74,16 @@ class _GenericStepper:
         self.h[:-1] = self.h[1:]
         self.h[-1] = measured
         return self._out()
+
+
+def measure_novelty(model: Any, history: np.ndarray, request: Any):
+    """The novelty of ``history`` as the supervisor asked for it (``novelty_request``):
+    None (not asked), the model's distance, or (rad, m) per joint kind (a NoveltySplit)."""
+    if not request:
+        return None
+    if request is True:
+        return float(model.novelty(history))
+    return request.of_history(history)
 
 
 def _stepper(model: Any, history: np.ndarray, need_novelty: bool):

@@ -18,6 +18,7 @@ import numpy as np
 
 from ..plants.joint_units import per_joint, prismatic_joints
 from . import thresholds as th
+from .novelty_kinds import split_for
 from .rules import resolve_speed
 from .thresholds import check_qlim, resolve_echo, resolve_novelty, resolve_step
 
@@ -31,6 +32,22 @@ class RunSetup:
     def needs_novelty(self) -> bool:
         """Whether the loop must compute the novelty of each history."""
         return getattr(self, "novelty_threshold_", None) is not None
+
+    @property
+    def novelty_request(self) -> Any:
+        """What the loop's reference source measures: False (nothing), True (the novelty
+        distance) or, on an arm with both joint kinds, the
+        :class:`~vqtam.robot.safety.novelty_kinds.NoveltySplit` giving (rad, m) per kind."""
+        split = getattr(self, "novelty_split_", None)
+        return split if split is not None else self.needs_novelty
+
+    def novelty_meta(self) -> Any:
+        """The novelty threshold in force as the log's meta records it (a dict per kind on an
+        arm with both kinds)."""
+        thr = getattr(self, "novelty_threshold_", None)
+        if thr is not None and np.ndim(thr) == 1:
+            return {"revolute_rad": float(thr[0]), "prismatic_m": float(thr[1])}
+        return thr
 
     def reset(
         self,
@@ -88,8 +105,14 @@ class RunSetup:
         self.novelty_threshold_ = resolve_novelty(
             self.novelty_threshold, model, self.novelty_factor, self.novelty_margin, pris
         )
-        self.novelty_off_ = th.novelty_off_reason(self.novelty_threshold, pris)
+        self.novelty_off_ = th.novelty_off_reason(self.novelty_threshold, pris, model)
         self.novelty_unit_ = th.novelty_unit(pris)
+        # on an arm with both kinds the loop measures the residual per kind (rad, m)
+        self.novelty_split_ = (
+            split_for(model, pris)
+            if self.novelty_unit_ == "mixed" and self.novelty_threshold_ is not None
+            else None
+        )
         self.echo_readings_ = resolve_echo(self.echo_readings, plant)
         speed = self.max_joint_speed
         if not (speed is None or isinstance(speed, str)):

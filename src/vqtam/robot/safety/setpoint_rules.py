@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from .arm_collision import collision_model
+from .novelty_kinds import KINDS
 from .rules import Stop, _deg, speed_stop
 
 __all__ = ["SPEED_POLICIES", "SetpointRules"]
@@ -110,11 +111,37 @@ class SetpointRules:
         hint = sizing_hint(getattr(self, "_model", None))
         return f" at step {self._n_checked}: {hint}" if hint else ""
 
+    def _novelty(self, novelty) -> Stop | None:
+        """The novelty rule: one distance, or (rad, m) per kind on an arm with both kinds."""
+        thr = self.novelty_threshold_
+        if np.ndim(thr) == 1:  # mixed arm: the revolute and prismatic parts judged apart
+            nov = np.asarray(novelty, dtype=float).reshape(2)  # (rad, m): novelty_request
+            over = np.flatnonzero(~np.isfinite(nov) | (nov > thr))
+            if not over.size:
+                return None
+            k = over[0]
+            kind = KINDS[k][0]
+            return Stop(
+                "novelty",
+                f"the measured history's {kind} part is {_deg(nov[k], k == 1)} from its winner, "
+                f"above the {kind} novelty threshold {_deg(thr[k], k == 1)}" + self._start_hint(),
+            )
+        if np.isfinite(novelty) and novelty <= thr:
+            return None
+        if getattr(self, "novelty_unit_", "rad") == "m":
+            far = f"{1e3 * novelty:.2f} mm from its winner, above the novelty threshold "
+            far += f"{1e3 * thr:.2f} mm"
+        else:
+            far = f"{novelty:.4f} rad from its winner, above the novelty threshold "
+            far += f"{thr:.4f} rad"
+        return Stop("novelty", f"the measured history is {far}" + self._start_hint())
+
     def check_setpoint(self, setpoint: np.ndarray, novelty: float | None = None) -> Stop | None:
         """Rules before commanding ``setpoint`` (n_joints,); None if it may be sent.
 
         ``novelty`` is the distance of the current (measured) delay vector to its winner,
-        computed by the loop when :attr:`needs_novelty`.
+        computed by the loop when :attr:`needs_novelty`; on an arm with both joint kinds the
+        pair (revolute rad, prismatic m) of :attr:`novelty_request`.
         """
         sp = np.asarray(setpoint, dtype=float)
         self._n_checked = getattr(self, "_n_checked", 0) + 1
@@ -124,18 +151,10 @@ class SetpointRules:
                 f"the model produced {np.array2string(sp, precision=4)} instead of "
                 f"{self.n_joints_} finite joint angles",
             )
-        if (
-            self.novelty_threshold_ is not None
-            and novelty is not None
-            and (not np.isfinite(novelty) or novelty > self.novelty_threshold_)
-        ):
-            if getattr(self, "novelty_unit_", "rad") == "m":
-                far = f"{1e3 * novelty:.2f} mm from its winner, above the novelty threshold "
-                far += f"{1e3 * self.novelty_threshold_:.2f} mm"
-            else:
-                far = f"{novelty:.4f} rad from its winner, above the novelty threshold "
-                far += f"{self.novelty_threshold_:.4f} rad"
-            return Stop("novelty", f"the measured history is {far}" + self._start_hint())
+        if self.novelty_threshold_ is not None and novelty is not None:
+            stop = self._novelty(novelty)
+            if stop is not None:
+                return stop
         stop = self._limits(sp, "setpoint")
         if stop is not None:
             return stop

@@ -78,8 +78,12 @@ novelty
     above ``novelty_threshold``; ``"auto"``: ``novelty_factor`` times the training
     quantisation error (``model.estimator_.quantization_error_``, the mean distance of the
     training inputs to their winners) plus ``novelty_margin``, which covers the tracking and
-    measurement noise a quantisation error of nearly zero would not (off on an arm with both
-    revolute and prismatic joints: the distance would sum rad and m).
+    measurement noise a quantisation error of nearly zero would not. On an arm with both
+    revolute and prismatic joints the two kinds are judged apart, never summed: the residual
+    to the (eq. 6) winner is split by joint kind and the rule stops when its revolute part
+    exceeds the revolute threshold (rad) or its prismatic part the prismatic one (m); each
+    ``"auto"`` threshold from its own kind's training error, the margin x rad / x mm
+    (:mod:`vqtam.robot.safety.novelty_kinds`).
 """
 
 from __future__ import annotations
@@ -139,9 +143,10 @@ class Supervisor(SetpointRules, MotionRules, RunSetup):
         Bound on |setpoint(t) - setpoint(t - 1)| per joint, radians.
     velocity_factor : float, default=1.5
     velocity_margin : float, default=2 deg (in radians)
-    novelty_threshold : float, "auto" or None, default="auto"
+    novelty_threshold : float, pair of floats, "auto" or None, default="auto"
         Bound on the distance to the winner, units of the states (rad; m on an all-prismatic
-        arm; on a mixed arm refused, ``"auto"`` off, :func:`.thresholds.resolve_novelty`).
+        arm; on a mixed arm a pair (revolute rad, prismatic m), a single number refused,
+        :func:`.thresholds.resolve_novelty`).
     novelty_factor : float, default=3.0
     novelty_margin : float, default=5 deg (in radians)
     swept : bool, default=True
@@ -181,7 +186,7 @@ class Supervisor(SetpointRules, MotionRules, RunSetup):
     qlim_ : ndarray, shape (2, n_joints)
         Limits in force (plant limits minus margin), after :meth:`reset`.
     max_joint_step_ : ndarray or None
-    novelty_threshold_ : float or None
+    novelty_threshold_ : float, ndarray of shape (2,) (rad, m on a mixed arm) or None
         The thresholds in force for the current run (None: rule off).
     """
 
@@ -244,7 +249,11 @@ class Supervisor(SetpointRules, MotionRules, RunSetup):
                 f"novelty_threshold must be a number, 'auto' or None, got {novelty_threshold!r}"
             )
         if not (novelty_threshold is None or isinstance(novelty_threshold, str)):
-            check_real(novelty_threshold, "novelty_threshold", low=0.0, low_open=True)
+            if np.ndim(novelty_threshold) == 1:  # (rad, m): an arm with both joint kinds
+                for v in novelty_threshold:
+                    check_real(v, "novelty_threshold", low=0.0, low_open=True)
+            else:
+                check_real(novelty_threshold, "novelty_threshold", low=0.0, low_open=True)
         self.swept = bool(swept)
         self.sweep_spacing = (
             None

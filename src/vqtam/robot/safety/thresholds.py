@@ -103,32 +103,29 @@ def resolve_step(
 
 def resolve_novelty(
     spec: Any, model: Any, factor: float, margin: float, prismatic: Any = None
-) -> float | None:
+) -> float | np.ndarray | None:
     """The novelty threshold in force (units of the states), or None (rule off).
 
     ``"auto"``: ``factor`` x the training quantisation error (the mean distance of the training
     inputs to their winners, eq. 6 metric) + ``margin``; None for a model without one.
 
-    Units (``prismatic``, one bool per joint, :mod:`vqtam.robot.plants.joint_units`): the
-    novelty is one Euclidean distance over the whole delay vector, so it has one unit only
-    when every joint has the same kind. On a revolute arm it is in radians (``margin`` too);
-    on an all-prismatic arm in metres, and ``margin`` (an angle) counts as the same number of
-    millimetres (:func:`~vqtam.robot.plants.joint_units.per_joint`). On an arm with both kinds
-    it would sum radians and metres, which vqtam never does: an explicit threshold is refused
-    (ValueError naming the joints) and ``"auto"`` switches the rule off, with the reason
-    :func:`novelty_off_reason` gives (recorded in the log's meta).
+    Units (``prismatic``, one bool per joint, :mod:`vqtam.robot.plants.joint_units`): on a
+    revolute arm the novelty is one distance in radians (``margin`` too); on an all-prismatic
+    arm in metres, and ``margin`` (an angle) counts as the same number of millimetres
+    (:func:`~vqtam.robot.plants.joint_units.per_joint`). On an arm with both kinds one
+    distance would sum radians and metres, which vqtam never does: the residual to the winner
+    is judged per kind (:mod:`vqtam.robot.safety.novelty_kinds`) and the threshold is a pair
+    (revolute rad, prismatic m), ndarray shape (2,): ``"auto"`` gives each kind its own
+    quantisation error x ``factor`` + ``margin`` (x rad, x mm); a pair is taken as given; a
+    single number is refused (ValueError naming what to pass). ``"auto"`` on a model with no
+    input vector to split leaves the rule off, with the reason :func:`novelty_off_reason`
+    gives (recorded in the log's meta).
     """
     if spec is None:
         return None
     kinds = _novelty_kinds(prismatic)
     if kinds == "mixed":
-        if not isinstance(spec, str):
-            raise ValueError(
-                f"novelty_threshold must be None or 'auto' on this arm, got {spec!r}: "
-                + _mixed_reason(prismatic)
-                + "; pass novelty_threshold=None (CLI: --no-novelty)"
-            )
-        return None
+        return _resolve_mixed(spec, model, factor, margin, prismatic)
     if not isinstance(spec, str):
         return float(spec)
     qe = getattr(getattr(model, "estimator_", None), "quantization_error_", None)
@@ -139,15 +136,44 @@ def resolve_novelty(
     return factor * float(qe) + margin
 
 
+def _resolve_mixed(spec, model, factor, margin, prismatic) -> np.ndarray | None:
+    from .novelty_kinds import split_for
+
+    if not isinstance(spec, str):
+        pair = np.asarray(spec, dtype=float)
+        if pair.shape != (2,) or not np.all(np.isfinite(pair)) or np.any(pair <= 0):
+            raise ValueError(
+                f"novelty_threshold on this arm must be 'auto', None or a pair (revolute rad, "
+                f"prismatic m) of positive numbers, got {spec!r}: " + _mixed_reason(prismatic)
+            )
+        if split_for(model, prismatic) is None:
+            raise ValueError(
+                "novelty_threshold: the model has no input vector to split by joint kind (a "
+                f"fitted vqtam.TrajectoryModel), got {type(model).__name__}; pass None"
+            )
+        return pair
+    split = split_for(model, prismatic)
+    return None if split is None else split.auto(factor, margin)
+
+
 def novelty_unit(prismatic: Any = None) -> str:
     """The unit of the novelty distance on an arm: ``"rad"``, ``"m"`` or ``"mixed"``."""
     return _novelty_kinds(prismatic)
 
 
-def novelty_off_reason(spec: Any, prismatic: Any = None) -> str | None:
+def novelty_off_reason(spec: Any, prismatic: Any = None, model: Any = None) -> str | None:
     """Why ``novelty_threshold=spec`` leaves the rule off on this arm (None: it does not)."""
-    if isinstance(spec, str) and _novelty_kinds(prismatic) == "mixed":
-        return "off: " + _mixed_reason(prismatic)
+    from .novelty_kinds import split_for
+
+    if (
+        isinstance(spec, str)
+        and _novelty_kinds(prismatic) == "mixed"
+        and split_for(model, prismatic) is None
+    ):
+        return (
+            "off: " + _mixed_reason(prismatic) + f"; the model ({type(model).__name__}) has "
+            "no input vector to split by kind"
+        )
     return None
 
 
@@ -161,9 +187,9 @@ def _novelty_kinds(prismatic: Any) -> str:
 def _mixed_reason(prismatic: Any) -> str:
     joints = ", ".join(str(j + 1) for j in np.flatnonzero(np.asarray(prismatic, dtype=bool)))
     return (
-        f"prismatic joint(s) {joints} (m) beside revolute ones (rad): the novelty is one "
-        "distance over the whole delay vector and would sum radians and metres (vqtam judges "
-        "the two kinds apart, deg and mm, never summed)"
+        f"prismatic joint(s) {joints} (m) beside revolute ones (rad): one novelty distance "
+        "would sum radians and metres (vqtam judges the two kinds apart, deg and mm, never "
+        "summed)"
     )
 
 
