@@ -101,3 +101,35 @@ def test_the_kinds_split_the_models_own_distance_on_both_paths(model, seed):
     shifted[:, 2] += 1.0  # a metre on the slider moves the prismatic part only, if the
     far = split.of_history(shifted)  # winner stays; any winner leaves it >= 1 m - learned span
     assert far[1] > 0.9
+
+
+def test_the_dense_sources_measure_the_two_parts_as_the_setpoint_loop_does(model):
+    # no vqtam dense plant runs the Stanford (its dynamic model is refused, issue 16 item 4),
+    # so the dense loops' reference sources are driven directly with the supervisor's request
+    from vqtam.robot.loop.dense_per_step import PerStep
+    from vqtam.robot.loop.dense_via_points import ViaPoints
+
+    split = NoveltySplit(model, PRISMATIC)
+    h = model.start_histories_[0] + np.eye(6)[2] * 0.04
+    qd0 = np.zeros(6)
+    want = split.of_history(h)
+    per_step = PerStep(model, h, split, "implied", 0.001, qd0).next(h[-1])[3]
+    via = ViaPoints(model, h, split, "jtraj", "measured", 4, 0.001, qd0).next(h[-1])[3]
+    assert np.allclose(per_step, want) and np.allclose(via, want) and want[1] > 0.04
+
+
+def test_a_context_models_label_columns_belong_to_neither_kind():
+    via = _cycle()
+    other = via + np.eye(6)[2] * 0.02  # a second trajectory, 20 mm along the slider
+    ctx = vqtam.TrajectoryModel(memory=2, context="label", random_state=0)
+    ctx.fit([via, other], cyclic=True)
+    bound = ctx.select(1)
+    split = NoveltySplit(bound, PRISMATIC)
+    h = bound.start_histories_[0]
+    parts = split.of_history(h)
+    x = ctx._row(h, 1)[0]
+    w = ctx.estimator_.weights_in_[ctx.winner(h, label=1)]
+    n = 2 * 6  # memory taps x joints; the rest of x_in is the label
+    assert np.allclose(parts, [np.linalg.norm((x - w)[:n][np.tile(~PRISMATIC, 2)]),
+                               np.linalg.norm((x - w)[:n][np.tile(PRISMATIC, 2)])])  # fmt: skip
+    assert np.hypot(*parts) <= ctx.novelty(h, label=1) + 1e-12

@@ -56,7 +56,7 @@ class ViaPoints(ControlRate):
         self.model = model
         self.from_measured = segment_start == "measured"
         self.h = history.copy()
-        self.need_novelty = need_novelty and callable(getattr(model, "novelty", None))
+        self.need_novelty = need_novelty if callable(getattr(model, "novelty", None)) else False
         self.interp = INTERPOLATIONS[interpolation]
         self.stride = stride
         self.dt = dt

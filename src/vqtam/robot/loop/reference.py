@@ -61,7 +61,7 @@ class _GenericStepper:
     def __init__(self, model: Any, history: np.ndarray, need_novelty: bool) -> None:
         self.model = model
         self.h = history.copy()
-        self.need_novelty = need_novelty and callable(getattr(model, "novelty", None))
+        self.need_novelty = need_novelty if callable(getattr(model, "novelty", None)) else False
 
     def _out(self) -> tuple[np.ndarray, float | None]:
         sp = np.array(self.model.predict_next(self.h), dtype=float).ravel()

@@ -115,7 +115,12 @@ class SetpointRules:
         """The novelty rule: one distance, or (rad, m) per kind on an arm with both kinds."""
         thr = self.novelty_threshold_
         if np.ndim(thr) == 1:  # mixed arm: the revolute and prismatic parts judged apart
-            nov = np.asarray(novelty, dtype=float).reshape(2)  # (rad, m): novelty_request
+            nov = np.asarray(novelty, dtype=float)
+            if nov.shape != (2,):  # the loop measures what novelty_request asks for
+                raise ValueError(
+                    "novelty on an arm with revolute and prismatic joints must be the pair "
+                    f"(revolute rad, prismatic m) of novelty_request, got {novelty!r}"
+                )
             over = np.flatnonzero(~np.isfinite(nov) | (nov > thr))
             if not over.size:
                 return None
