@@ -92,8 +92,12 @@ def test_other_types_and_dtypes_take_the_generic_path_with_the_same_result(dense
     model = TrajectoryModel(memory=2, random_state=0).fit(dense, cyclic=True)
     h = dense[3:5]
     want = model.predict_next(h)
-    for other in (h.tolist(), h.astype(np.float32).astype(np.float64), h[:, ::-1][:, ::-1]):
+    for other in (h.tolist(), h[:, ::-1][:, ::-1]):  # the same values
         assert np.array_equal(model.predict_next(other), want)
+    # other values (rounded through float32): the generic path's result on them, bit for bit
+    # (not ``want``: the manifold projection moves with its input)
+    rounded = h.astype(np.float32).astype(np.float64)
+    assert np.array_equal(model.predict_next(rounded), _generic_next(model, rounded))
     f32 = h.astype(np.float32)
     assert np.allclose(model.predict_next(f32), want, atol=1e-6)
 
