@@ -9,12 +9,12 @@ nothing to cure there, and the NRMSE with them must stay where it was.
 The thresholds are the values measured on this protocol (``run_shape`` of
 :mod:`vqtam.lfd.bench`, seed 0, the bench's settings) with the map of 3 neurons per state
 (:data:`vqtam.sizing.NEURONS_PER_STATE`), mean over the three shapes, mm: with the rules
-plain 1.989, LLM 1.989, KSOM 1.989; without them (``arrival_`` set to None) plain 1.989, LLM
+plain 1.989, LLM 1.930, KSOM 1.989; without them (``arrival_`` set to None) plain 1.989, LLM
 1.927, KSOM 1.986. Each is pinned with 0.02 mm of slack (different BLAS builds round
-differently); the with/without gap with 0.02 mm too. On the LLM output the rules cost
-0.06 mm here (the reach rule, small on a map this fine, swaps the local model for the
-winner's prototype): a known gap of issue 18, item 5, kept as a strict expected failure so
-that a fix shows.
+differently); the with/without gap with 0.02 mm too. The LLM output used to cost 0.06 mm
+here, when the reach rule judged it by its input (the held-out demonstration starts out of
+the map's small reach, and the prototype replaced the local model); judged by its step, the
+local model keeps the start it extrapolates well.
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ from vqtam.lfd.bench import LfdProtocol, run_shape
 SHAPES = ("Angle", "Multi_Models_2", "Sine")
 METHODS = ("vqtam", "vqtam-llm", "vqtam-ksom")
 #: Mean NRMSE (mm) over SHAPES with the arrival rules (3 neurons per state).
-PINNED = {"vqtam": 1.989, "vqtam-llm": 1.989, "vqtam-ksom": 1.989}
+PINNED = {"vqtam": 1.989, "vqtam-llm": 1.930, "vqtam-ksom": 1.989}
 SLACK = 0.02
 
 
@@ -64,17 +64,7 @@ def test_the_nrmse_with_the_arrival_rules_is_pinned(nrmse_with_and_without, meth
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(
-    "method",
-    [
-        "vqtam",
-        pytest.param(
-            "vqtam-llm",
-            marks=pytest.mark.xfail(strict=True, reason="the reach rule costs LLM 0.06 mm"),
-        ),
-        "vqtam-ksom",
-    ],
-)
+@pytest.mark.parametrize("method", METHODS)
 def test_the_arrival_rules_cost_no_nrmse_where_the_closed_loop_already_arrives(
     nrmse_with_and_without, method
 ):

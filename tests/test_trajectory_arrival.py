@@ -60,6 +60,14 @@ def test_a_coarse_map_ends_exactly_on_the_recorded_goal(case):
     np.testing.assert_allclose(model.arrival_.goal_state[goal_neuron], q[-1], atol=1e-12)
 
 
+def test_the_step_reach_is_the_longest_training_step():
+    t = np.linspace(0.0, 1.0, 40) ** 2  # steps grow along the path: the last is the longest
+    q = np.column_stack([t, 0.5 * t])
+    model = TrajectoryModel(random_state=0, n_iter=20, output="llm").fit(q, cyclic=False)
+    longest = float(np.max(np.linalg.norm(np.diff(q, axis=0), axis=1)))
+    assert model.arrival_.step_reach == pytest.approx(longest, rel=1e-9)
+
+
 def test_successors_follow_the_training_order():
     # winners 0 0 1 1 2 | 3 3 4 in two sequences; no move crosses from one to the next
     winners = np.array([0, 0, 1, 1, 2, 3, 3, 4])
@@ -85,14 +93,24 @@ def test_an_input_out_of_reach_reads_the_winner_and_a_stall_reads_the_successor(
     from types import SimpleNamespace
 
     w_out = np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0]])
-    local = SimpleNamespace(weights_out_=w_out, output="llm")
+    ksom = SimpleNamespace(weights_out_=w_out, output="ksom")
+    llm = SimpleNamespace(weights_out_=w_out, output="llm")
     plain = SimpleNamespace(weights_out_=w_out, output="winner")
     goal_state = np.array([[0.0, 0.0], [0.0, 0.0], [2.5, 2.5]])
-    arrival = Arrival(np.array([1, 2, 2]), np.array([False, False, True]), 0.5, goal_state)
-    far = arrival.predictor(_Fake([9.0, 9.0], 1, 0.6), local)
-    np.testing.assert_array_equal(far(np.array([5.0, 5.0, 5.0, 5.0])), w_out[1])
-    near = arrival.predictor(_Fake([9.0, 9.0], 1, 0.4), local)
-    np.testing.assert_array_equal(near(np.array([5.0, 5.0, 5.0, 5.0])), [9.0, 9.0])
+    arrival = Arrival(
+        np.array([1, 2, 2]), np.array([False, False, True]), 0.5, goal_state, step_reach=1.0
+    )
+    x = np.array([5.0, 5.0, 5.0, 5.0])
+    # KSOM: judged by its input, farther from the winner than the reach (0.5)
+    far = arrival.predictor(_Fake([9.0, 9.0], 1, 0.6), ksom)
+    np.testing.assert_array_equal(far(x), w_out[1])
+    near = arrival.predictor(_Fake([9.0, 9.0], 1, 0.4), ksom)
+    np.testing.assert_array_equal(near(x), [9.0, 9.0])
+    # LLM: judged by its step from theta(t) = [5, 5], wherever the input is
+    runaway = arrival.predictor(_Fake([9.0, 9.0], 1, 0.4), llm)  # a step of 5.7 > 1.0
+    np.testing.assert_array_equal(runaway(x), w_out[1])
+    off_data = arrival.predictor(_Fake([5.5, 5.5], 1, 0.6), llm)  # out of reach, step 0.71
+    np.testing.assert_array_equal(off_data(x), [5.5, 5.5])
     stall = arrival.predictor(_Fake([0.0, 0.0], 0, 0.0), plain)
     np.testing.assert_array_equal(stall(np.zeros(4)), w_out[1])  # moves on to neuron 1
     goal = arrival.predictor(_Fake([2.0, 2.0], 2, 0.0), plain)

@@ -19,10 +19,21 @@ output :math:`\mathbf{w}^{out}_{succ(i)}`: it moves on along the learned sequenc
 **Extrapolation out of the data.** The local linear outputs (LLM, KSOM) extrapolate from the
 winner, :math:`\mathbf{w}^{out}_i + \mathbf{A}_i (\mathbf{x} - \mathbf{w}^{in}_i)`; an input
 far outside the training inputs makes the correction as large as its distance, and a closed
-loop can run away without bound. The map's *reach* is the largest distance of a training
-input to its winner (eq. 6's metric): every input the map was taught lies within it. A
-rollout input farther from its winner than that reads the winner's own output (eq. 10), which
-lies among the training outputs, so the loop comes back into the region it knows.
+loop can run away without bound. Where the local model extrapolates, the rollout reads the
+winner's own output (eq. 10), which lies among the training outputs, so the loop comes back
+into the region it knows. Each output is judged by what it extrapolates from:
+
+- the LLM (one winner's linear model) by what it *does*: its predicted step
+  :math:`\lVert \hat{\mathbf{y}}(t+1) - \mathbf{y}(t) \rVert` longer than the map's *step
+  reach*, the longest step of the training pairs (every step the map was taught is within
+  it). An input off the demonstrations with a step like theirs is left to the local model,
+  which is what it is for (LASA's held-out demonstration starts off every training one);
+  a runaway's steps grow, and the first too long is cut back to the prototype;
+- the KSOM (a ridge fit on the K nearest prototypes, refitted per input) by where its input
+  is: farther from its winner than the map's *reach*, the largest distance of a training
+  input to its winner (eq. 6's metric). Judged by its step instead it arrives late on LASA's
+  Leaf_2 (more than 1 mm from the target), and the input reach costs it no NRMSE where its closed
+  loop arrives anyway (tests/test_lfd_nrmse_pin.py).
 
 **A goal neuron off the goal.** The neuron that wins a goal window holds the closed loop
 (``hold_goal``), but its prototype is pulled by the neighbourhood towards the states around
@@ -31,8 +42,9 @@ NShape on 300 neurons). The model knows the final states of its demonstrations, 
 given its goal: a goal neuron emits the goal it stands for, the mean final state of the
 demonstrations whose goal window it wins, instead of its smoothed prototype.
 
-The rules only act where the plain closed loop is wrong (a repeated input off the goal, an
-input out of reach); cyclic models do not use them, so the paper's eights are unchanged.
+The rules only act where the plain closed loop is wrong (a repeated input off the goal, a
+local output that extrapolates); cyclic models do not use them, so the paper's eights are
+unchanged.
 """
 
 from __future__ import annotations
@@ -92,12 +104,16 @@ class Arrival:
         (units of the states); zero for the other neurons (never read).
     reach : float
         Largest distance of a training input to its winner, units of the states.
+    step_reach : float
+        Largest step ||theta(t + 1) - theta(t)|| of a training pair,
+        units of the states (the LLM's extrapolation test); infinite: never cut.
     """
 
     successor: np.ndarray
     goal: np.ndarray
     reach: float
     goal_state: np.ndarray
+    step_reach: float = float("inf")
 
     @classmethod
     def of(cls, model) -> Arrival | None:
@@ -118,7 +134,7 @@ class Arrival:
         them: the goal held, the context label appended by ``table``)."""
         n_history = history_length(memory, lag)
         held = hold_goal(sequences, n_history)
-        x_in, _, seq, _ = delay_embed(held, memory, cyclic=False, return_index=True, lag=lag)
+        x_in, x_out, seq, _ = delay_embed(held, memory, cyclic=False, return_index=True, lag=lag)
         x_in = np.ascontiguousarray(table.training_columns(x_in, seq))
         winners, d2 = estimator._winners(x_in)
         winners = np.asarray(winners, dtype=np.int64)
@@ -134,7 +150,9 @@ class Arrival:
         goal_state = np.zeros((len(successor), finals.shape[1]))
         for i in np.unique(goal_winner):
             goal_state[i] = finals[goal_winner == i].mean(axis=0)
-        return cls(successor, goal, float(np.sqrt(np.max(d2))), goal_state)
+        # the step of every training pair, theta(t + 1) - theta(t) (x_in starts with theta(t))
+        steps = np.linalg.norm(x_out - x_in[:, : finals.shape[1]], axis=1)
+        return cls(successor, goal, float(np.sqrt(np.max(d2))), goal_state, float(np.max(steps)))
 
     def predictor(self, fast, estimator) -> Callable:
         """``fast.predict`` with the three rules, for :func:`vqtam.rollout.rollout_delay_line`.
@@ -144,18 +162,25 @@ class Arrival:
         fast : vqtam.fastpath.FastPredictor
             The compiled predictor of ``estimator`` (the map of the model).
         estimator : vqtam.VQTAM
-            Its ``weights_out_`` (n_neurons, n_dims) are the prototypes read; the reach
-            applies to its local outputs (``output`` "llm" or "ksom"), which extrapolate.
+            Its ``weights_out_`` (n_neurons, n_dims) are the prototypes read; the step reach
+            applies to its ``output`` "llm", the input reach to any other local output
+            ("ksom"); the winner readout (eq. 10) does not extrapolate.
         """
         weights_out = estimator.weights_out_
         extrapolates = estimator.output not in (None, "winner")
+        by_step = estimator.output == "llm"
         n_dims = weights_out.shape[1]
 
         def predict(x: np.ndarray) -> np.ndarray:
             y = fast.predict(x)
             i = fast.winner
-            if extrapolates and fast.distance > self.reach:
-                y = weights_out[i]
+            if extrapolates:
+                if by_step:
+                    out = np.linalg.norm(y - x[:n_dims]) > self.step_reach
+                else:
+                    out = fast.distance > self.reach
+                if out:
+                    y = weights_out[i]
             if self.goal[i]:
                 return self.goal_state[i]  # a goal neuron emits the goal it stands for
             if np.array_equal(y, x[:n_dims]):
