@@ -36,6 +36,12 @@ _SCRIPT = textwrap.dedent(
         if how == "run_trials":
             from vqtam.study.runner.sweep import Task, run_trials
             run_trials([Task(nap, {"folder": folder}) for _ in range(2)], n_jobs=2)
+        elif how == "forked":
+            from vqtam.study.runner.forked import forked_workers
+            from vqtam.study.runner.sweep import Task, run_trials
+            with forked_workers(2) as ok:
+                assert ok
+                run_trials([Task(nap, {"folder": folder}) for _ in range(2)], n_jobs=2)
         elif how == "run_in_worker":
             from joblib import Parallel, delayed
             from vqtam._workers import run_in_worker
@@ -98,6 +104,11 @@ def test_killed_workers_through_run_in_worker_end(tmp_path):
 @pytest.mark.skipif(not _has_study_extra(), reason="needs the 'study' extra")
 def test_a_killed_study_leaves_no_workers(tmp_path):
     assert _workers_after_kill(tmp_path, "run_trials", wait_s=10.0) == []
+
+
+@pytest.mark.skipif(not _has_study_extra(), reason="needs the 'study' extra")
+def test_a_killed_study_leaves_no_forked_workers(tmp_path):
+    assert _workers_after_kill(tmp_path, "forked", wait_s=10.0) == []
 
 
 @pytest.mark.slow

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 
 from .errors import CLIError
@@ -66,6 +67,24 @@ def _error(verb: str, text: str) -> int:
     return 2
 
 
+def _end_at_once(status: int) -> None:
+    """End the ``vqtam`` process now, its output flushed, without the interpreter's teardown.
+
+    For a verb whose work is all written when it returns (``paper``: the report renamed into
+    place, its workers told to stop): tearing down the interpreter (freeing numpy, scipy,
+    numba, matplotlib and the robot toolbox module by module) took 0.7-1.0 s of ``vqtam paper
+    --quick``'s wall time on the loaded 2-core test machine, against 0.1 s for this. Only the
+    console command does it (``main()`` without ``argv``); a caller of ``main([...])`` gets
+    the status back.
+    """
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    os._exit(status)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; return the exit status."""
     from .guards import check_args, missing_module_message
@@ -74,7 +93,10 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         check_args(args)
-        return int(args.func(args) or 0)
+        status = int(args.func(args) or 0)
+        if argv is None and getattr(args, "end_at_once", False):
+            _end_at_once(status)
+        return status
     except CLIError as exc:
         return _error(args.verb, str(exc))
     except ModuleNotFoundError as exc:

@@ -10,6 +10,7 @@ interrupted run leaves no half-written report.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import shlex
 import sys
@@ -178,19 +179,38 @@ def _cmd_paper(args: argparse.Namespace) -> int:
     if n_jobs > cores and args.dask_scheduler is None:
         print(f"vqtam paper: --jobs {n_jobs}: capped at the {cores} cores here", file=sys.stderr)
         n_jobs = cores
+    from ..study.runner.forked import can_fork, forked_workers
+
+    local = n_jobs > 1 and args.dask_scheduler is None
     spawn = None
-    if n_jobs > 1 and args.dask_scheduler is None:
+    if local and not can_fork():
         import threading
 
         spawn = threading.Thread(target=_start_workers, args=(n_jobs,), daemon=True)
         spawn.start()
 
-    from ..study import StudySettings, run_study, write_study_report
+    from ..study import StudySettings, run_study, write_study_report  # noqa: F401 - before a fork
 
     settings = (StudySettings.quick if args.quick else StudySettings.default)(args.seeds)
     settings = settings.with_plant(args.plant)
     if spawn is not None:
         spawn.join()
+    with contextlib.ExitStack() as stack:
+        forked = False
+        if local and spawn is None:
+            _import_study()  # what the forked workers then need not import
+            forked = stack.enter_context(forked_workers(n_jobs))
+        status = _run_and_write(args, t_start, out, docs_root, settings, n_jobs)
+    # no joblib workers or temporary folders to clean up: the console command may end at
+    # once (vqtam.cli._end_at_once)
+    args.end_at_once = forked or (n_jobs == 1 and args.dask_scheduler is None)
+    return status
+
+
+def _run_and_write(args, t_start, out, docs_root, settings, n_jobs) -> int:
+    """The study's trials, the report and the summary lines (:func:`_cmd_paper`'s work)."""
+    from ..study import run_study, write_study_report
+
     warm = None
     if n_jobs > 1 or args.dask_scheduler is not None:
         import threading

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ..._workers import run_in_worker
+from .forked import pool_for
 
 __all__ = ["Task", "check_scheduler", "run_trials"]
 
@@ -146,7 +147,9 @@ def run_trials(
     tasks : sequence of Task
     n_jobs : int, default=1
         1 runs serially in this process (no pickling); more uses that many joblib (loky)
-        worker processes; -1 every core. Ignored with ``dask_scheduler``.
+        worker processes, or the processes forked by :func:`~vqtam.study.runner.forked.
+        forked_workers` when that block has forked as many; -1 every core.
+        Ignored with ``dask_scheduler``.
     dask_scheduler : str, optional
         Address of a Dask distributed scheduler (``tcp://host:8786``); the tasks then run on
         its workers through joblib's Dask backend.
@@ -169,17 +172,33 @@ def run_trials(
             if progress:
                 progress(1)
         return out
+    me = os.getpid()
+    pool = None if dask_scheduler else pool_for(n_jobs)
+    if pool is not None:  # forked workers (vqtam.study.runner.forked)
+        from concurrent.futures import as_completed
+
+        futures = [pool.submit(_call_in_worker, me, i, t) for i, t in enumerate(tasks)]
+        results: dict[int, Any] = {}
+        try:
+            for future in as_completed(futures):
+                index, result = future.result()
+                results[index] = result
+                if progress:
+                    progress(1)
+        finally:
+            for future in futures:
+                future.cancel()
+        return [results[i] for i in range(len(tasks))]
     from joblib import Parallel, delayed
 
     ctx = _dask_backend(dask_scheduler) if dask_scheduler else contextlib.nullcontext()
-    results: dict[int, Any] = {}
+    results = {}
     with ctx:
         parallel = Parallel(
             n_jobs=-1 if dask_scheduler else n_jobs,
             return_as="generator_unordered",
             batch_size=batch_size,
         )
-        me = os.getpid()
         jobs = (delayed(_call_in_worker)(me, i, t) for i, t in enumerate(tasks))
         for index, result in parallel(jobs):
             results[index] = result
