@@ -68,8 +68,9 @@ def forked_workers(n_jobs: int) -> Iterator[bool]:
     Notes
     -----
     The workers are all forked on entry (from the calling thread, before this process starts
-    other threads of its own), and told to stop on exit without waiting for them: once every
-    result is back there is nothing left for them to do.
+    other threads of its own). On a normal exit they are stopped and waited for (reaped: their
+    CPU time counts as this process's children's); on an error they are told to stop without
+    waiting.
     """
     if n_jobs <= 1 or _POOL or not can_fork():
         yield False
@@ -84,6 +85,12 @@ def forked_workers(n_jobs: int) -> Iterator[bool]:
     _POOL.update(pool=pool, n=n_jobs)
     try:
         yield True
-    finally:
+    except BaseException:
         _POOL.clear()
         pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    # Every result is back: the workers exit at once. Waiting for them (milliseconds) reaps
+    # them, so that their CPU time is this process's children's (getrusage) and no worker
+    # outlives the run.
+    _POOL.clear()
+    pool.shutdown(wait=True)
