@@ -441,8 +441,9 @@ def test_the_extras_in_pyproject_bring_every_package_the_code_imports():
                 continue
             for top in tops:
                 top = {"mpl_toolkits": "matplotlib"}.get(top, top)  # matplotlib ships it
-                if not top.startswith("_") and top not in _CORE:
-                    assert top in listed, (path.name, top)
+                if top.startswith("_") or top in _CORE or top in sys.stdlib_module_names:
+                    continue  # the core's own dependencies, or Python's standard library
+                assert top in listed, (path.name, top)
 
 
 _CORE = {
