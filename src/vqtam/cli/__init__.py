@@ -71,11 +71,11 @@ def _end_at_once(status: int) -> None:
     """End the ``vqtam`` process now, its output flushed, without the interpreter's teardown.
 
     For a verb whose work is all written when it returns (``paper``: the report renamed into
-    place, its workers told to stop): tearing down the interpreter (freeing numpy, scipy,
-    numba, matplotlib and the robot toolbox module by module) took 0.7-1.0 s of ``vqtam paper
-    --quick``'s wall time on the loaded 2-core test machine, against 0.1 s for this. Only the
-    console command does it (``main()`` without ``argv``); a caller of ``main([...])`` gets
-    the status back.
+    place, its forked workers stopped and reaped): tearing down the interpreter (freeing
+    numpy, scipy, numba, matplotlib and the robot toolbox module by module) took 0.7-1.0 s
+    of ``vqtam paper --quick``'s wall time on the loaded 2-core test machine, against 0.1 s
+    for this. Only the console command does it (``main()`` without ``argv``); a caller of
+    ``main([...])`` gets the status back.
     """
     for stream in (sys.stdout, sys.stderr):
         try:
