@@ -24,6 +24,10 @@ Workloads (issue 2):
    uses the delay vectors of a smooth trajectory), 10 epochs, Gaussian, sigma 5 -> 0.5
    exponentially, every feature in the winner search; peers fastersom (CPU torch) and
    MiniSom's ``train_batch_offline`` (one epoch timed and multiplied by 10 unless ``--full``).
+   Issue 18's rows: ``VQTAM.fit(algorithm="batch")`` over ``train_batch`` on the same data,
+   the two calls alternating (:func:`paired_best`), once with every feature in the winner
+   search (as above) and once with the paper's metric, the winner on x_in alone (the default
+   ``winner_mask``), whose prepared search the fit's final pass reuses.
 """
 
 from __future__ import annotations
@@ -65,6 +69,23 @@ def best_of(fn, repeats: int, warm: bool = True, clock=time.perf_counter) -> flo
         fn()
         best = min(best, clock() - t0)
     return best
+
+
+def paired_best(fn_a, fn_b, repeats: int, clock=time.perf_counter) -> tuple[float, float]:
+    """Smallest times of ``fn_a()`` and ``fn_b()`` (seconds) over ``repeats`` alternating
+    calls, after one warm-up call of each: both minima come from the same stretch of time, so
+    their ratio does not carry a change of the machine's load between two blocks of repeats."""
+    fn_a()
+    fn_b()
+    best_a = best_b = np.inf
+    for _ in range(repeats):
+        t0 = clock()
+        fn_a()
+        t1 = clock()
+        fn_b()
+        t2 = clock()
+        best_a, best_b = min(best_a, t1 - t0), min(best_b, t2 - t1)
+    return best_a, best_b
 
 
 class OtherLoad:
@@ -292,16 +313,15 @@ def bench_batch(table: Table, repeats: int, full: bool, SOM, MiniSom) -> dict:
             init="sample", random_state=0,
         )  # fmt: skip
         W0 = initialize(X, lattice, "sample", np.random.default_rng(0))
-        t_train = best_of(
-            lambda X=X, W0=W0: train_batch(W0, X, sigma, lattice, active, mask_w, "gaussian"),
-            repeats,
+
+        def train(X=X, W0=W0):
+            return train_batch(W0, X, sigma, lattice, active, mask_w, "gaussian")
+
+        # issue 18's ratio: the training and the whole fit alternate, 3x the repeats
+        t_train, t_fit = paired_best(
+            train, lambda X=X, m=model: m.fit(X[:, :12], X[:, 12:]), 3 * repeats
         )
-        t_cpu = best_of(
-            lambda X=X, W0=W0: train_batch(W0, X, sigma, lattice, active, mask_w, "gaussian"),
-            repeats,
-            clock=time.process_time,
-        )
-        t_fit = best_of(lambda X=X, m=model: m.fit(X[:, :12], X[:, 12:]), repeats)
+        t_cpu = best_of(train, repeats, clock=time.process_time)
         peers = []
         if SOM is not None:
             fs = SOM(*BATCH_SHAPE, n_epochs=BATCH_EPOCHS, sigma_initial=5.0, sigma_final=0.5,
@@ -332,16 +352,30 @@ def bench_batch(table: Table, repeats: int, full: bool, SOM, MiniSom) -> dict:
                     "yes" if ok else "no",
                 )
         # issue 18: the estimator's own work around the training (checks, the final winner
-        # pass for quantization_error_) within 15 % of the training itself
-        table.add(
-            f"batch training 20x20, 100,000 x 18 {label}: VQTAM.fit / train_batch",
-            f"{t_fit / t_train:.2f}x",
-            "train_batch (same data, same run)",
-            f"{t_train:.3f} s",
-            f"{t_fit / t_train:.2f}",
-            f"<= {FIT_OVER_TRAIN:.2f}x",
-            "yes" if t_fit <= FIT_OVER_TRAIN * t_train else "no",
+        # pass for quantization_error_) within 15 % of the training itself; second row: the
+        # paper's metric (the winner on x_in alone, the default), whose search the final pass
+        # reuses
+        in_only = vqtam.VQTAM(**{**model.get_params(), "winner_mask": None})
+        t_train_in, t_fit_in = paired_best(
+            lambda X=X, W0=W0: train_batch(
+                W0, X, sigma, lattice, np.arange(12), np.ones(12), "gaussian"
+            ),
+            lambda X=X, m=in_only: m.fit(X[:, :12], X[:, 12:]),
+            3 * repeats,
         )
+        for metric, t_a, t_b in (
+            ("", t_train, t_fit),
+            (", winner on x_in (default)", t_train_in, t_fit_in),
+        ):
+            table.add(
+                f"batch training 20x20, 100,000 x 18 {label}{metric}: VQTAM.fit / train_batch",
+                f"{t_b / t_a:.2f}x",
+                "train_batch (same data, same run)",
+                f"{t_a:.3f} s",
+                f"{t_b / t_a:.2f}",
+                f"<= {FIT_OVER_TRAIN:.2f}x",
+                "yes" if t_b <= FIT_OVER_TRAIN * t_a else "no",
+            )
         fastersom = dict(peers).get("fastersom SOM.fit (CPU)", np.nan)
         notes[label] = (t_train, t_cpu, limit, fastersom)
     return notes

@@ -23,9 +23,10 @@ from .outputs import OUTPUTS as OUTPUT_CLASSES
 from .outputs import Output, make_output
 from .som import INITS, NEIGHBORHOODS, ORDERS, SCHEDULES, TOPOLOGIES, make_lattice
 from .som.init import initialize
+from .som.kernels import FEW_ROWS
 from .som.local import PROJECTIONS
 from .som.schedules import decay
-from .som.train import train_batch, training_order
+from .som.train import BatchSearch, batch_epochs, final_winners, training_order
 
 __all__ = ["ALGORITHMS", "OUTPUTS", "FitMixin"]
 
@@ -110,9 +111,12 @@ class FitMixin:
             )
         return W
 
-    def _train(self, W, XY, t, rng, horizon, order):
+    def _train(self, W, XY, t, rng, horizon, order) -> tuple[np.ndarray, BatchSearch | None]:
         """Run the training iterations ``t`` (indices into a schedule of length ``horizon``;
-        None: the whole schedule, t = 0, ..., horizon - 1)."""
+        None: the whole schedule, t = 0, ..., horizon - 1).
+
+        Returns the new weights and, for a batch run, its prepared search (for the final
+        pass of :meth:`_after_training`); None for the online rule."""
         eta = decay(self.schedule, self.eta0, horizon, self.eta_final, name="eta0")
         sigma = decay(self.schedule, self.sigma0, horizon, self.sigma_final, name="sigma0")
         n_steps = horizon
@@ -122,12 +126,13 @@ class FitMixin:
         active = np.flatnonzero(self._winner_mask > 0)
         mask_w = np.ascontiguousarray(self._winner_mask[active])
         if self.algorithm == "batch" and order is None:
-            return train_batch(W, XY, sigma, self.lattice_, active, mask_w, self.neighborhood)
+            return batch_epochs(W, XY, sigma, self.lattice_, active, mask_w, self.neighborhood)
         if order is None:
             order = training_order(len(XY), n_steps, self.order, rng)
-        return self.output_.train_online(
+        W = self.output_.train_online(
             W, XY, order, eta, sigma, self.lattice_, active, mask_w, self.neighborhood
         )
+        return W, None
 
     def _start_output(self, d_in: int) -> None:
         """A fresh output object (:mod:`vqtam.outputs`) with its local state reset."""
@@ -146,11 +151,21 @@ class FitMixin:
         self.weights_in_ = np.ascontiguousarray(W[:, :d_in])
         self.weights_out_ = np.ascontiguousarray(W[:, d_in:])
 
-    def _after_training(self, X: np.ndarray) -> None:
+    def _after_training(
+        self, X: np.ndarray, XY: np.ndarray | None = None, prepared: BatchSearch | None = None
+    ) -> None:
         """Training-set statistics: quantisation error and the local subspaces.
 
         The final winner pass skips the lattice blocks that cannot win (the same winners,
-        so the same statistics; issue 18: ``fit`` within 1.15x of ``train_batch``)."""
-        win, d2 = self._winners(X, prune=True)
+        so the same statistics). After a batch run (``prepared``) it searches the joined
+        training array ``XY`` in place and reuses the run's search when the metric is the
+        training one (:func:`vqtam.som.train.final_winners`; issue 18: ``fit`` within 1.15x
+        of ``train_batch``)."""
+        if prepared is not None and XY is not None and len(X) > FEW_ROWS:
+            active, mask_w = self._input_metric()
+            W = np.hstack([self.weights_in_, self.weights_out_])
+            win, d2 = final_winners(W, XY, active, mask_w, self.lattice_, prepared)
+        else:
+            win, d2 = self._winners(X, prune=True)
         self.quantization_error_ = float(np.mean(np.sqrt(d2)))
         self.output_.finish(X, win, self.weights_in_, self.lattice_)

@@ -200,10 +200,10 @@ class VQTAM(RegressorMixin, TransformerMixin, FitMixin, StateMixin, BaseEstimato
         W = self._initial_weights(XY, rng)
         self._start_output(d_in)
         n_iter = int(self.n_iter)
-        W = self._train(W, XY, None, rng, n_iter, order=None)
+        W, prepared = self._train(W, XY, None, rng, n_iter, order=None)
         self._store(W, d_in)
         self.n_iter_ = n_iter
-        self._after_training(X)
+        self._after_training(X, XY, prepared)
         return self
 
     def partial_fit(self, X, y) -> VQTAM:
@@ -245,7 +245,7 @@ class VQTAM(RegressorMixin, TransformerMixin, FitMixin, StateMixin, BaseEstimato
             W = np.hstack([self.weights_in_, self.weights_out_])
         XY = np.hstack([X, Y])
         t = self.n_iter_ + np.arange(len(XY))
-        W = self._train(W, XY, t, None, int(self.n_iter), order=np.arange(len(XY)))
+        W, _ = self._train(W, XY, t, None, int(self.n_iter), order=np.arange(len(XY)))
         self._store(W, X.shape[1])
         self.n_iter_ += len(XY)
         self._after_training(X)

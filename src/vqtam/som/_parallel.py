@@ -21,7 +21,7 @@ from typing import Any
 
 import numba
 
-__all__ = ["n_workers", "run_parts", "run_rows", "split_rows"]
+__all__ = ["n_workers", "one_blas_thread", "run_parts", "run_rows", "split_rows"]
 
 _pool: ThreadPoolExecutor | None = None
 _pool_size = 0
@@ -37,6 +37,26 @@ def _forget_pool_after_fork() -> None:
 
 if hasattr(os, "register_at_fork"):
     os.register_at_fork(after_in_child=_forget_pool_after_fork)
+
+
+_blas = None
+
+
+def one_blas_thread():
+    """A context manager that limits the BLAS behind ``np.dot`` to one thread.
+
+    The kernels here run one block loop per thread and call ``np.dot`` on small tiles; BLAS
+    threads woken by those products would spin and take the cores from them. A
+    ``threadpoolctl.ThreadpoolController`` is made once (at the first call, after NumPy has
+    loaded its BLAS): ``threadpool_limits`` scans every loaded library at each entry, 1-5 ms
+    (about 1 % of a batch fit of 100,000 samples), against 0.03 ms for the kept controller.
+    """
+    global _blas
+    if _blas is None:
+        from threadpoolctl import ThreadpoolController
+
+        _blas = ThreadpoolController()
+    return _blas.limit(limits=1, user_api="blas")
 
 
 def n_workers() -> int:

@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import kernels, pruned
-from ._parallel import run_parts, split_rows
+from ._parallel import one_blas_thread, run_parts, split_rows
 from .screen import CHUNK, NO_COUNTS, NO_SUMS, NO_WINNERS, ScreenedSearch, scratch, screen_core
 
 __all__ = ["accumulate_chunk", "epoch_sums", "epoch_winners"]
@@ -155,11 +155,9 @@ def accumulate_chunk(
     sums : ndarray, shape (n_neurons, n_features)
     counts : ndarray, shape (n_neurons,)
     """
-    from threadpoolctl import threadpool_limits
-
     X = np.ascontiguousarray(X, dtype=np.float64)
     if len(X) == 0:
         return np.zeros_like(W, dtype=np.float64), np.zeros(W.shape[0])
-    with threadpool_limits(limits=1, user_api="blas"):
+    with one_blas_thread():
         sums, counts, _ = epoch_sums(ScreenedSearch(X, active, mask_w), W, threads=1)
     return sums, counts

@@ -226,7 +226,7 @@ class ScreenedSearch:
     """Winners of fixed samples against changing weights, identical to the float64 search.
 
     Prepare once per data set, call once per epoch. BLAS must be limited to one thread around
-    the calls (``threadpoolctl.threadpool_limits(1, "blas")``), as in
+    the calls (:func:`vqtam.som._parallel.one_blas_thread`), as in
     :func:`vqtam.som.train.train_batch`.
 
     Parameters

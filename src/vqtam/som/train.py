@@ -6,11 +6,12 @@ These functions glue :mod:`~vqtam.som.schedules`, :mod:`~vqtam.som.lattice` and
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
-from threadpoolctl import threadpool_limits
 
 from . import kernels
-from ._parallel import run_rows
+from ._parallel import one_blas_thread, run_rows
 from .fused import epoch_sums, epoch_winners
 from .lattice import Lattice
 from .neighborhood import NEIGHBORHOODS, bubble, gaussian, neighborhood_code
@@ -19,7 +20,10 @@ from .screen import ScreenedSearch
 
 __all__ = [
     "ORDERS",
+    "BatchSearch",
+    "batch_epochs",
     "batch_update",
+    "final_winners",
     "find_winners",
     "train_batch",
     "train_online",
@@ -123,9 +127,10 @@ def find_winners(
     dist = np.empty(len(Xa))
     if len(Xa) >= _SCREEN_MIN_ROWS and Wa.size >= _SCREEN_MIN_WORK:
         blocks = None if lattice is None else block_order(lattice.positions)
-        with threadpool_limits(limits=1, user_api="blas"):
-            epoch_winners(ScreenedSearch(Xa, np.arange(Wa.shape[1]), mask_w), Wa, blocks, out)
-        run_rows(kernels.winner_sq_dist, len(Xa), Wa, Xa, mask_w, out, dist)
+        every = np.arange(Wa.shape[1])
+        with one_blas_thread():
+            epoch_winners(ScreenedSearch(Xa, every, mask_w), Wa, blocks, out)
+        run_rows(kernels.winner_sq_dist, len(Xa), Wa, Xa, every, mask_w, out, dist)
     else:
         WTa = np.ascontiguousarray(Wa.T)
         run_rows(kernels.winners_rows, len(Xa), WTa, Xa, mask_w, out, dist)
@@ -135,6 +140,21 @@ def find_winners(
 def _h_matrix(lat_sq: np.ndarray, sigma: float, neighborhood: str) -> np.ndarray:
     fn = gaussian if neighborhood == "gaussian" else bubble
     return fn(lat_sq, sigma)
+
+
+class BatchSearch(NamedTuple):
+    """The prepared winner search of a batch run, kept for a final pass on the same samples.
+
+    Attributes
+    ----------
+    search : ScreenedSearch
+        The samples in the screen's float32 form, prepared once for all epochs.
+    blocks : (perm, starts)
+        :func:`~vqtam.som.pruned.block_order` of the lattice.
+    """
+
+    search: ScreenedSearch
+    blocks: tuple[np.ndarray, np.ndarray]
 
 
 def train_batch(
@@ -163,6 +183,27 @@ def train_batch(
     thread; with p threads the sums add p partial sums (the winners are the same), within
     about 1e-13 of it.
     """
+    return batch_epochs(W, X, sigma, lattice, active, mask_w, neighborhood)[0]
+
+
+def batch_epochs(
+    W: np.ndarray,
+    X: np.ndarray,
+    sigma: np.ndarray,
+    lattice: Lattice,
+    active: np.ndarray,
+    mask_w: np.ndarray,
+    neighborhood: str,
+) -> tuple[np.ndarray, BatchSearch]:
+    """:func:`train_batch`, also returning its prepared search for :func:`final_winners`.
+
+    Returns
+    -------
+    W : ndarray, shape (n_neurons, n_features)
+        The trained weights.
+    prepared : BatchSearch
+        The search the epochs used (samples ``X`` as given, features ``active``).
+    """
     if neighborhood not in NEIGHBORHOODS:
         raise ValueError(
             f"neighborhood must be one of {list(NEIGHBORHOODS)}, got {neighborhood!r}"
@@ -171,11 +212,71 @@ def train_batch(
     X = np.ascontiguousarray(X, dtype=np.float64)
     search = ScreenedSearch(X, active, mask_w)
     blocks = block_order(lattice.positions)
-    with threadpool_limits(limits=1, user_api="blas"):
+    with one_blas_thread():
         for s in sigma:
             sums, counts, _ = epoch_sums(search, W, blocks=blocks)
             W = batch_update(W, sums, counts, lattice, float(s), neighborhood)
-    return W
+    return W, BatchSearch(search, blocks)
+
+
+def final_winners(
+    W: np.ndarray,
+    X: np.ndarray,
+    active: np.ndarray,
+    mask_w: np.ndarray,
+    lattice: Lattice,
+    prepared: BatchSearch | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Winners (eq. 6) and squared distances of the samples a batch run trained on, against
+    its final weights: the statistics pass of ``VQTAM.fit`` (``quantization_error_``).
+
+    The same winners and distances as :func:`find_winners` on ``X[:, active]``, without its
+    copies. When ``prepared`` (from :func:`batch_epochs`) searched the same samples on the same
+    features and weights (the paper's VQTAM: the winner on x_in alone in training and in
+    prediction, eq. 6), its float32 samples, norms and pruning probe are reused; otherwise a
+    search of the ``active`` columns is prepared in place. Issue 18: ``VQTAM.fit(algorithm=
+    "batch")`` within 1.15x of :func:`train_batch`.
+
+    Parameters
+    ----------
+    W : ndarray, shape (n_neurons, n_features)
+        Final weights, columns as in ``X``.
+    X : ndarray, shape (n_samples, n_features)
+        The samples, C-contiguous float64 (e.g. the joined [x_in, x_out] of the fit).
+    active : ndarray of int64, shape (n_active,)
+        Columns of the winner search.
+    mask_w : ndarray, shape (n_active,)
+        Their weights (> 0).
+    lattice : Lattice
+    prepared : BatchSearch, optional
+
+    Returns
+    -------
+    winners : ndarray of int64, shape (n_samples,)
+    sq_dist : ndarray, shape (n_samples,)
+    """
+    active = np.ascontiguousarray(active, dtype=np.int64)
+    mask_w = np.ascontiguousarray(mask_w, dtype=np.float64)
+    if len(X) < _SCREEN_MIN_ROWS or W.shape[0] * active.size < _SCREEN_MIN_WORK:
+        return find_winners(W, X[:, active], active, mask_w, lattice)
+    X = np.ascontiguousarray(X, dtype=np.float64)
+    W = np.ascontiguousarray(W, dtype=np.float64)
+    search = prepared.search if prepared is not None else None
+    same = (
+        search is not None
+        and search.X is X
+        and np.array_equal(search.active, active)
+        and np.array_equal(search.mask_w, mask_w)
+    )
+    if not same:
+        search = ScreenedSearch(X, active, mask_w)
+    blocks = prepared.blocks if prepared is not None else block_order(lattice.positions)
+    out = np.empty(len(X), dtype=np.int64)
+    dist = np.empty(len(X))
+    with one_blas_thread():
+        epoch_winners(search, W, blocks, out)
+    run_rows(kernels.winner_sq_dist, len(X), W, X, active, mask_w, out, dist)
+    return out, dist
 
 
 def batch_update(

@@ -136,27 +136,31 @@ def winners_rows(WTa, Xa, mask_w, out, dist_out, lo, hi):  # pragma: no cover - 
 
 
 @njit(cache=True, nogil=True)
-def winner_sq_dist(Wa, Xa, mask_w, win, dist_out, lo, hi):  # pragma: no cover - compiled
-    """dist_out[r] = sum_a m_a (Xa[r, a] - Wa[win[r], a])^2 for rows lo..hi-1.
+def winner_sq_dist(W, X, active, mask_w, win, dist_out, lo, hi):  # pragma: no cover - compiled
+    """dist_out[r] = sum_a m_a (X[r, active[a]] - W[win[r], active[a]])^2 for rows lo..hi-1.
 
-    The same operations in the same order as :func:`winners_rows`, so the distances are
-    bit-identical to the ones it returns for the same winners.
+    The same operations in the same order as :func:`winners_rows` on the active columns, so
+    the distances are bit-identical to the ones it returns for the same winners. The columns
+    are read through ``active``: the arrays need not be restricted to them (a copy) first.
 
     Parameters
     ----------
-    Wa : ndarray, shape (n_neurons, n_active)
-    Xa : ndarray, shape (n_samples, n_active)
+    W : ndarray, shape (n_neurons, n_features)
+    X : ndarray, shape (n_samples, n_features)
+    active : ndarray of int64, shape (n_active,)
+        Columns of the distance.
     mask_w : ndarray, shape (n_active,)
     win : ndarray of int64, shape (n_samples,)
     dist_out : ndarray, shape (n_samples,)
     lo, hi : int
     """
-    d = Xa.shape[1]
+    na = active.shape[0]
     for r in range(lo, hi):
         i = win[r]
         s = 0.0
-        for a in range(d):
-            diff = Xa[r, a] - Wa[i, a]
+        for a in range(na):
+            k = active[a]
+            diff = X[r, k] - W[i, k]
             s += mask_w[a] * diff * diff
         dist_out[r] = s
 
