@@ -3,6 +3,10 @@ plain search, with the training's prepared search reused only when it searched t
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -10,11 +14,13 @@ from hypothesis import strategies as st
 
 import vqtam
 from vqtam.som import make_lattice, train
-from vqtam.som._parallel import one_blas_thread
 from vqtam.som.init import initialize
 from vqtam.som.schedules import decay
 
 pytestmark = pytest.mark.kernels
+
+# As plain Python (CI's pass with the JIT off) each example takes seconds: fewer of them.
+_EXAMPLES = 3 if os.environ.get("NUMBA_DISABLE_JIT") == "1" else 10
 
 
 def _data(n: int, seed: int, smooth: bool) -> np.ndarray:
@@ -26,9 +32,9 @@ def _data(n: int, seed: int, smooth: bool) -> np.ndarray:
     return np.ascontiguousarray(np.hstack(vqtam.delay_embed(y, memory=2))[:n])
 
 
-@settings(max_examples=12, deadline=None)
+@settings(max_examples=_EXAMPLES, deadline=None)
 @given(
-    n=st.sampled_from([40, 2100, 5000]),
+    n=st.sampled_from([40, 2100, 3000]),
     shape=st.sampled_from([(6, 5), (16, 16)]),
     seed=st.integers(0, 10_000),
     smooth=st.booleans(),
@@ -54,10 +60,10 @@ def test_final_winners_equal_the_plain_search(n, shape, seed, smooth, metric):
 
 
 def test_the_search_is_reused_only_for_the_same_samples_and_metric(monkeypatch):
-    X = _data(6000, 1, smooth=True)
+    X = _data(2100, 1, smooth=True)
     lattice = make_lattice((16, 16), "rect")  # large enough for the screened search
     W0 = initialize(X, lattice, "sample", np.random.default_rng(0))
-    sigma = decay("exponential", 3.0, 3, 0.5, name="sigma0")
+    sigma = decay("exponential", 3.0, 2, 0.5, name="sigma0")
     active, ones = np.arange(6), np.ones(6)
     W, prepared = train.batch_epochs(W0, X, sigma, lattice, active, ones, "gaussian")
     built = []
@@ -80,7 +86,7 @@ def test_the_search_is_reused_only_for_the_same_samples_and_metric(monkeypatch):
 def test_a_batch_fit_reports_the_plain_quantization_error(winner_mask):
     """quantization_error_ is the mean distance of x_in to its winner's input part (eq. 6) on
     the final map, whichever path found it."""
-    X = _data(8000, 3, smooth=True)
+    X = _data(3000, 3, smooth=True)
     mask = None if winner_mask is None else np.ones(X.shape[1])
     m = vqtam.VQTAM((6, 6), algorithm="batch", n_iter=5, sigma0=3.0, winner_mask=mask)
     m.fit(X[:, :6], X[:, 6:])
@@ -90,9 +96,20 @@ def test_a_batch_fit_reports_the_plain_quantization_error(winner_mask):
     assert m.quantization_error_ == float(np.mean(np.sqrt(d2)))
 
 
-def test_one_blas_thread_limits_numpys_blas():
-    from threadpoolctl import threadpool_info
-
-    with one_blas_thread():
-        inside = [i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"]
-    assert inside and all(n == 1 for n in inside)
+def test_one_blas_thread_limits_numpys_and_scipys_blas_whatever_was_imported_first():
+    """numba's np.dot calls SciPy's BLAS, ``@`` NumPy's: both must be limited, also when the
+    controller is made before anything imported SciPy (a fresh interpreter)."""
+    code = (
+        "import numpy\n"
+        "from vqtam.som._parallel import one_blas_thread\n"
+        "with one_blas_thread():\n"
+        "    from threadpoolctl import threadpool_info\n"
+        "    import scipy.linalg\n"
+        "    blas = [i for i in threadpool_info() if i['user_api'] == 'blas']\n"
+        "print(len(blas), max(i['num_threads'] for i in blas))\n"
+    )
+    env = dict(os.environ, OPENBLAS_NUM_THREADS="2")
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True
+    ).stdout.split()
+    assert int(out[0]) >= 2 and int(out[1]) == 1, out

@@ -43,16 +43,20 @@ _blas = None
 
 
 def one_blas_thread():
-    """A context manager that limits the BLAS behind ``np.dot`` to one thread.
+    """A context manager that limits BLAS to one thread: NumPy's (``@`` in the batch update)
+    and SciPy's (numba's ``np.dot`` in the compiled kernels calls
+    ``scipy.linalg.cython_blas``).
 
     The kernels here run one block loop per thread and call ``np.dot`` on small tiles; BLAS
     threads woken by those products would spin and take the cores from them. A
-    ``threadpoolctl.ThreadpoolController`` is made once (at the first call, after NumPy has
-    loaded its BLAS): ``threadpool_limits`` scans every loaded library at each entry, 1-5 ms
-    (about 1 % of a batch fit of 100,000 samples), against 0.03 ms for the kept controller.
+    ``threadpoolctl.ThreadpoolController`` is made once, at the first call, after both
+    libraries are loaded (SciPy's is imported here first): ``threadpool_limits`` scans every
+    loaded library at each entry, 1-5 ms measured here (about 1 % of a batch fit of 100,000
+    samples), against 0.03 ms for the kept controller.
     """
     global _blas
     if _blas is None:
+        import scipy.linalg.cython_blas  # noqa: F401  (loads the BLAS numba's np.dot calls)
         from threadpoolctl import ThreadpoolController
 
         _blas = ThreadpoolController()
