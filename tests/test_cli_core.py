@@ -131,7 +131,10 @@ def test_the_papers_map_on_500_states_warns_on_stderr_in_one_line(tmp_path, caps
     assert main(["fit", str(traj), "--cyclic", "--preset", "paper", "-o", str(paper)]) == 0
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("warning: the map is too small")
-    assert "50 neurons for 500 training states" in err and "TrajectoryModel()" in err
+    assert "50 neurons for 500 training states" in err
+    # the fix in the command's own options, not the library's parameters
+    assert "--n-neurons 1500 --n-iter 150000" in err and "without --preset paper" in err
+    assert "TrajectoryModel()" not in err
     assert main(["rollout", str(paper), "-o", str(tmp_path / "p.npy")]) == 0
     done = capsys.readouterr()
     assert done.out.startswith("wrote 500 states") and "warning: the map is too small" in done.err

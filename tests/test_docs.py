@@ -113,7 +113,8 @@ def printed_matches(expected: str, printed: str) -> bool:
 #: namespace, ("cli", command, where) lines through vqtam.cli.main; stops at the first
 #: failure and says where, on its last line, with exit status 1.
 RUNNER = r"""
-import contextlib, io, json, shlex, sys, traceback
+import contextlib, io, json, shlex, sys, traceback, warnings
+from vqtam.sizing import MapSizeWarning
 plan = json.load(open(sys.argv[1], encoding="utf-8"))
 namespace = {"__name__": "__docs__"}
 MATCHER
@@ -121,7 +122,9 @@ for kind, code, where, *expect in plan:
     if kind == "python":
         out = io.StringIO()
         try:
-            with contextlib.redirect_stdout(out):
+            # a python block that shows a too-small map says so, or it is an error here
+            with contextlib.redirect_stdout(out), warnings.catch_warnings():
+                warnings.simplefilter("error", MapSizeWarning)
                 exec(compile(code, where, "exec"), namespace)
         except BaseException as error:
             sys.stdout.write(out.getvalue())

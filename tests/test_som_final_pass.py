@@ -113,3 +113,19 @@ def test_one_blas_thread_limits_numpys_and_scipys_blas_whatever_was_imported_fir
         [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True
     ).stdout.split()
     assert int(out[0]) >= 2 and int(out[1]) == 1, out
+
+
+@pytest.mark.parametrize("where", ["X", "y"])
+@pytest.mark.parametrize("bad", [np.nan, np.inf, 1e200])
+def test_a_fit_on_bad_values_names_the_array_and_changes_nothing(where, bad):
+    """The values are checked on the joined copy; a refused fit leaves a fitted model as it
+    was (n_features_in_ included) and names X or y and the first bad value."""
+    rng = np.random.default_rng(0)
+    m = vqtam.VQTAM(8, n_iter=50).fit(rng.normal(size=(30, 3)), rng.normal(size=(30, 2)))
+    before = (m.n_features_in_, m.weights_in_.copy())
+    X, y = rng.normal(size=(40, 5)), rng.normal(size=(40, 2))
+    (X if where == "X" else y)[7, 1] = bad
+    with pytest.raises(ValueError, match=rf"^{where} must contain .* at index \(7, 1\)"):
+        m.fit(X[:, ::1], y)
+    assert m.n_features_in_ == before[0] == 3
+    np.testing.assert_array_equal(m.weights_in_, before[1])

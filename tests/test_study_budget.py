@@ -72,7 +72,7 @@ def test_the_study_times_every_experiment_and_the_report_shows_the_shares(tiny_s
         "E4/E5 epochs",
         "E4 Gaussian widths",
         "E6 training and tracking, E7",
-        "E6 dynamic PUMA",
+        "E6 dynamic PUMA",  # the plant of the default study (settings.plant_name)
         "E8 stretch",
         "E9 recovery",
     } <= names

@@ -54,3 +54,44 @@ def test_summary_of_runs_without_steps_warns_nothing(tiny_study):
         warnings.simplefilter("error")
         rows = summarize(recs, ["condition"])
     assert all(np.isnan(r["between_states_pct"]) for r in rows)
+
+
+def _report_text(result) -> str:
+    from vqtam.report import Figure, Table
+    from vqtam.study.report.render import FIGURES, _as_figures
+    from vqtam.study.report.write import build_sections
+
+    figs = _as_figures(result, {name: b"" for name in FIGURES})
+    sections = build_sections(result, evaluate_claims(result), figs, command="vqtam paper")
+    parts = []
+    for sec in sections:
+        parts += [sec.title, sec.text]
+        for item in sec.items:
+            if isinstance(item, (Table, Figure)):
+                parts.append(item.caption)
+            elif isinstance(item, str):
+                parts.append(item)
+    return "\n".join(parts)
+
+
+def test_a_mujoco_study_names_its_plant_everywhere_and_counts_seeds_in_words(tiny_study):
+    """Issue 18: the MuJoCo study's report said "Dynamic PUMA", "dynamic-PUMA conditions" and
+    "1 seeds per eight"; its budget rows and trial labels said "dynamic"."""
+    result, _ = _on_mujoco_with_a_stuck_stress_condition(tiny_study)
+    result.settings = dataclasses.replace(result.settings, n_dynamic_seeds=1)
+    text = _report_text(result)
+    assert "MuJoCo PUMA" in text
+    assert "dynamic PUMA" not in text.replace("Dynamic", "dynamic")
+    assert "dynamic-PUMA" not in text and "1 seeds" not in text
+    # the default study still names the toolbox's dynamic PUMA
+    assert "dynamic PUMA" in _report_text(tiny_study)
+
+
+def test_the_e6_trials_are_labelled_by_their_plant(tiny_study):
+    from vqtam.study.runner.run import build_tasks
+
+    for plant in ("dynamic", "mujoco"):
+        s = tiny_study.settings.with_plant(plant)
+        labels = [t.label for t in build_tasks(s) if "seed" in t.label]
+        e6 = [lab for lab in labels if lab.split()[0] in ("dynamic", "mujoco")]
+        assert e6 and all(lab.startswith(f"{plant} ") for lab in e6)

@@ -14,10 +14,13 @@ import numpy as np
 from ._validation import (
     check_array,
     check_choice,
+    check_finite,
     check_int,
     check_real,
     check_xy,
     describe,
+    in_range,
+    record_n_features,
 )
 from .outputs import OUTPUTS as OUTPUT_CLASSES
 from .outputs import Output, make_output
@@ -95,9 +98,42 @@ class FitMixin:
         return mask
 
     def _validate_fit_data(self, X, y, reset: bool):
-        X, y = check_xy(self, X, y, reset=reset, multi_output=True, y_numeric=True)
+        """Checked X and y, copied once into the joined training array [x_in, x_out].
+
+        Returns
+        -------
+        X : ndarray, shape (n_samples, d_in)
+            The checked inputs, a view of ``XY``'s first columns.
+        y : ndarray
+            The checked targets as given (1-D or 2-D; only their shape is used).
+        Y : ndarray, shape (n_samples, d_out)
+            The targets as 2-D, a view of ``XY``'s last columns.
+        XY : ndarray, shape (n_samples, d_in + d_out)
+            C-contiguous float64.
+        """
+        # shapes and types first, the values on the joined copy (one contiguous pass; a
+        # strided view reads several times slower), n_features_in_ recorded only after both
+        X, y = check_xy(
+            self,
+            X,
+            y,
+            reset=None if reset else False,
+            multi_output=True,
+            y_numeric=True,
+            contiguous=False,
+            check_values=False,
+        )
         y2 = y.reshape(-1, 1) if y.ndim == 1 else y
-        return X, y, np.ascontiguousarray(y2, dtype=np.float64)
+        d_in = X.shape[1]
+        XY = np.empty((X.shape[0], d_in + y2.shape[1]))
+        XY[:, :d_in] = X
+        XY[:, d_in:] = y2
+        if not in_range(XY):
+            check_finite(X, "X")  # raise naming the array and the first bad value
+            check_finite(y, "y")
+        if reset:
+            record_n_features(self, X)
+        return XY[:, :d_in], y, XY[:, d_in:], XY
 
     def _initial_weights(self, XY: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         if isinstance(self.init, str):
@@ -167,5 +203,7 @@ class FitMixin:
             win, d2 = final_winners(W, XY, active, mask_w, self.lattice_, prepared)
         else:
             win, d2 = self._winners(X, prune=True)
+        if self.output_.reads_inputs:  # its compiled statistics take C-contiguous inputs
+            X = np.ascontiguousarray(X)
         self.quantization_error_ = float(np.mean(np.sqrt(d2)))
         self.output_.finish(X, win, self.weights_in_, self.lattice_)

@@ -55,6 +55,8 @@ def check_array(
     n_cols: int | None = None,
     copy: bool = False,
     max_abs: float | None = MAX_ABS,
+    contiguous: bool = True,
+    check_values: bool = True,
 ) -> np.ndarray:
     """Convert ``value`` to a finite float64 C-contiguous array and check its shape.
 
@@ -77,6 +79,12 @@ def check_array(
         Always return a new array.
     max_abs : float or None, default=MAX_ABS
         Largest magnitude accepted (the range policy); None: any finite value.
+    contiguous : bool, default=True
+        False: a float64 array is returned as it is laid out (a strided view is not copied;
+        for a caller that copies it once into an array of its own).
+    check_values : bool, default=True
+        False: the values are not checked (finite, in range); the caller checks them on its
+        copy with :func:`check_finite`.
 
     Returns
     -------
@@ -86,7 +94,7 @@ def check_array(
         raise TypeError(f"{name} must be an array of numbers, got {describe(value)}")
     arr = _as_real(value, name)
     try:
-        arr = np.array(arr, dtype=np.float64, copy=copy or None, order="C")
+        arr = np.array(arr, dtype=np.float64, copy=copy or None, order="C" if contiguous else "K")
     except (TypeError, ValueError, OverflowError) as exc:
         kind = TypeError if isinstance(exc, TypeError) else ValueError
         raise kind(
@@ -104,7 +112,8 @@ def check_array(
         raise ValueError(f"{name} must have at least one column, got shape {arr.shape}")
     if n_cols is not None and arr.ndim == 2 and arr.shape[1] != n_cols:
         raise ValueError(f"{name} must have {n_cols} columns, got an array of shape {arr.shape}")
-    check_finite(arr, name, max_abs=max_abs)
+    if check_values:
+        check_finite(arr, name, max_abs=max_abs)
     return arr
 
 
@@ -139,13 +148,22 @@ def _as_real(value: Any, name: str) -> Any:
     return arr
 
 
+def in_range(arr: np.ndarray, max_abs: float | None = MAX_ABS) -> bool:
+    """Whether every value of ``arr`` is finite and (``max_abs``) inside the range policy.
+
+    Two reductions, no temporary ``|arr|``: the largest and the smallest value are both
+    finite and inside the range exactly when every value is (a NaN makes both NaN). Fast on
+    C-contiguous arrays (a strided view reads several times slower)."""
+    if not arr.size:
+        return True
+    hi, lo = float(arr.max()), float(arr.min())
+    limit = math.inf if max_abs is None else max_abs
+    return math.isfinite(hi) and math.isfinite(lo) and max(hi, -lo) <= limit
+
+
 def check_finite(arr: np.ndarray, name: str, *, max_abs: float | None = MAX_ABS) -> None:
     """Raise ValueError if ``arr`` holds NaN, inf, or (``max_abs``) values beyond the range."""
-    if not arr.size:
-        return
-    # one pass: the largest magnitude is NaN, inf or beyond max_abs exactly when one value is
-    top = float(np.max(np.abs(arr)))
-    if top <= (math.inf if max_abs is None else max_abs) and top != math.inf:
+    if in_range(arr, max_abs):
         return
     if not np.all(np.isfinite(arr)):
         bad = np.argwhere(~np.isfinite(arr))[0]
@@ -164,7 +182,21 @@ def check_finite(arr: np.ndarray, name: str, *, max_abs: float | None = MAX_ABS)
 _NO_Y = object()
 
 
-def check_xy(estimator: Any, X: Any, y: Any = _NO_Y, *, reset: bool = True, **kwargs: Any):
+def record_n_features(estimator: Any, X: np.ndarray) -> None:
+    """Record ``n_features_in_`` of checked inputs, as ``check_xy(..., reset=True)`` does."""
+    _n_features(estimator, X, True)
+
+
+def check_xy(
+    estimator: Any,
+    X: Any,
+    y: Any = _NO_Y,
+    *,
+    reset: bool | None = True,
+    contiguous: bool = True,
+    check_values: bool = True,
+    **kwargs: Any,
+):
     """Checked ``X`` (and ``y``) for an estimator, as scikit-learn's ``validate_data``.
 
     ``X`` must be 2-D (n_samples, n_features) and ``y`` 1-D or 2-D with as many rows; both
@@ -183,14 +215,21 @@ def check_xy(estimator: Any, X: Any, y: Any = _NO_Y, *, reset: bool = True, **kw
     estimator : BaseEstimator
     X : array_like, shape (n_samples, n_features)
     y : array_like, shape (n_samples,) or (n_samples, n_outputs); omit it for predict
-    reset : bool
-        True in ``fit``: record ``n_features_in_``; False: check it.
+    reset : bool or None
+        True in ``fit``: record ``n_features_in_``; False: check it; None: neither (a caller
+        that checks the values itself records it after, with :func:`record_n_features`).
+    contiguous : bool, default=True
+        False: float64 inputs come back as laid out, not copied (``fit`` copies them once
+        into its joined training array).
+    check_values : bool, default=True
+        False: finite values and the range are left to the caller (:func:`check_finite` on
+        its copy; ``fit`` checks the joined array in one pass).
     **kwargs
         ``multi_output=True`` and ``y_numeric`` (met by the float64 ``y``); anything else
         is passed to ``validate_data`` with ``y``.
     """
     name = type(estimator).__name__
-    Xc = _sk_array(X, "X")
+    Xc = _sk_array(X, "X", contiguous=contiguous, check_values=check_values)
     if y is _NO_Y:
         _n_features(estimator, Xc, reset)
         return Xc
@@ -198,7 +237,7 @@ def check_xy(estimator: Any, X: Any, y: Any = _NO_Y, *, reset: bool = True, **kw
         raise ValueError(
             f"y is required: {name} requires y to be passed, but the target y is None"
         )
-    yc = _sk_array(y, "y", ndim=(1, 2))
+    yc = _sk_array(y, "y", ndim=(1, 2), contiguous=contiguous, check_values=check_values)
     if len(yc) != len(Xc):
         raise ValueError(
             f"X and y must have the same number of rows (samples), got {len(Xc)} and {len(yc)}: "
@@ -212,8 +251,10 @@ def check_xy(estimator: Any, X: Any, y: Any = _NO_Y, *, reset: bool = True, **kw
     return Xc, yc
 
 
-def _n_features(estimator: Any, X: np.ndarray, reset: bool) -> None:
+def _n_features(estimator: Any, X: np.ndarray, reset: bool | None) -> None:
     """``validate_data``'s bookkeeping for a checked 2-D float64 ``X`` without names."""
+    if reset is None:
+        return
     if reset:
         estimator.n_features_in_ = X.shape[1]
         if hasattr(estimator, "feature_names_in_"):
@@ -227,10 +268,18 @@ def _n_features(estimator: Any, X: np.ndarray, reset: bool) -> None:
         )
 
 
-def _sk_array(value: Any, name: str, ndim: int | tuple[int, ...] = 2) -> np.ndarray:
+def _sk_array(
+    value: Any,
+    name: str,
+    ndim: int | tuple[int, ...] = 2,
+    contiguous: bool = True,
+    check_values: bool = True,
+) -> np.ndarray:
     """:func:`check_array` with scikit-learn's key phrases added to the shape messages."""
     try:
-        arr = check_array(value, name, ndim=ndim, min_rows=0)
+        arr = check_array(
+            value, name, ndim=ndim, min_rows=0, contiguous=contiguous, check_values=check_values
+        )
     except ValueError as exc:
         text = str(exc)
         if "complex" in text:

@@ -189,14 +189,13 @@ class VQTAM(RegressorMixin, TransformerMixin, FitMixin, StateMixin, BaseEstimato
         if client is not None or is_dask_array(X) or is_dask_array(y):
             return fit_model(self, X, y, client=client)
         self._check_params()
-        X, y, Y = self._validate_fit_data(X, y, reset=True)
+        X, y, Y, XY = self._validate_fit_data(X, y, reset=True)
         self._y_ndim = y.ndim
         self.n_outputs_ = Y.shape[1]
         self.lattice_ = self._make_lattice()
         d_in = X.shape[1]
         self._winner_mask = self._mask(d_in, self.n_outputs_)
         rng = as_generator(self.random_state)
-        XY = np.hstack([X, Y])
         W = self._initial_weights(XY, rng)
         self._start_output(d_in)
         n_iter = int(self.n_iter)
@@ -226,14 +225,14 @@ class VQTAM(RegressorMixin, TransformerMixin, FitMixin, StateMixin, BaseEstimato
         """
         first = not hasattr(self, "weights_in_")
         self._check_params()
-        X, y, Y = self._validate_fit_data(X, y, reset=first)
+        X, y, Y, XY = self._validate_fit_data(X, y, reset=first)
         if first:
             self._y_ndim = y.ndim
             self.n_outputs_ = Y.shape[1]
             self.lattice_ = self._make_lattice()
             self._winner_mask = self._mask(X.shape[1], self.n_outputs_)
             rng = as_generator(self.random_state)
-            W = self._initial_weights(np.hstack([X, Y]), rng)
+            W = self._initial_weights(XY, rng)
             self._start_output(X.shape[1])
             self.n_iter_ = 0
         else:
@@ -243,7 +242,6 @@ class VQTAM(RegressorMixin, TransformerMixin, FitMixin, StateMixin, BaseEstimato
                     f"trained with {self.n_outputs_}"
                 )
             W = np.hstack([self.weights_in_, self.weights_out_])
-        XY = np.hstack([X, Y])
         t = self.n_iter_ + np.arange(len(XY))
         W, _ = self._train(W, XY, t, None, int(self.n_iter), order=np.arange(len(XY)))
         self._store(W, X.shape[1])

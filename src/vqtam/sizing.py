@@ -140,7 +140,7 @@ def _input_gaps(seq: np.ndarray, memory: int, lag: int, cyclic: bool) -> np.ndar
     return np.sqrt(sum(sq[t - k * lag] for k in range(memory)))
 
 
-def map_size_problem(model: Any) -> str:
+def map_size_problem(model: Any, *, cli: bool = False) -> str:
     """One line naming what is too small in a fitted model's map, and the fix; "" if nothing.
 
     The map is too small for its data when
@@ -164,6 +164,13 @@ def map_size_problem(model: Any) -> str:
     ----------
     model : TrajectoryModel
         Fitted (``estimator_``, ``training_sequences_``, ``memory``, ``lag_``, ``cyclic_``).
+    cli : bool, default=False
+        Name the fix in ``vqtam fit``'s options instead of the library's parameters.
+
+    Returns
+    -------
+    str
+        One line naming the problem and the fix, or "" when the map fits its data.
     """
     est = getattr(model, "estimator_", None)
     seqs = getattr(model, "training_sequences_", None)
@@ -186,9 +193,15 @@ def map_size_problem(model: Any) -> str:
         )
     if not problems:
         return ""
-    want = NEURONS_PER_STATE * n_states
+    want, epochs = NEURONS_PER_STATE * n_states, EPOCHS * n_states
+    fix = (
+        f"run vqtam fit without --preset paper or --n-neurons (sized from the data), or give "
+        f"--n-neurons {want} --n-iter {epochs}"
+        if cli
+        else f"fit TrajectoryModel() (sized from the data), or give n_neurons >= {want} and "
+        f"n_iter >= {epochs}"
+    )
     return (
         f"the map is too small for its data ({'; '.join(problems)}): the rollout will repeat "
-        f"or skip states; fit TrajectoryModel() (sized from the data), or give n_neurons >= "
-        f"{want} and n_iter >= {EPOCHS * n_states}"
+        f"or skip states; {fix}"
     )

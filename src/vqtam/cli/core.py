@@ -162,9 +162,8 @@ def _cmd_fit(args: argparse.Namespace) -> int:
         f"{est.quantization_error_:.3g} (input units); saved {args.output}"
     )
     print_notes(notes)
-    for w in caught:
-        if issubclass(w.category, MapSizeWarning):
-            print(f"warning: {w.message}", file=sys.stderr)
+    if any(issubclass(w.category, MapSizeWarning) for w in caught):
+        print(f"warning: {map_size_problem(model, cli=True)}", file=sys.stderr)
     return 0
 
 
@@ -190,7 +189,7 @@ def _cmd_rollout(args: argparse.Namespace) -> int:
         if args.start >= n_seq:
             raise CLIError(f"--start must be < {n_seq} (training sequences), got {args.start}")
         initial = model.start_histories_[args.start]
-    problem = map_size_problem(model)
+    problem = map_size_problem(model, cli=True)
     if problem:
         print(f"warning: {problem}", file=sys.stderr)
     steps = args.steps

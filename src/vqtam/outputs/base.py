@@ -76,6 +76,8 @@ class Output:
     name: ClassVar[str] = ""
     #: Whether the output can follow batch training (the LLM learns with the online rule).
     supports_batch: ClassVar[bool] = True
+    #: Whether :meth:`finish` reads the training inputs (they are then passed C-contiguous).
+    reads_inputs: ClassVar[bool] = False
 
     @classmethod
     def from_params(cls, params: dict[str, Any]) -> Output:

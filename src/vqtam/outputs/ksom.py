@@ -32,6 +32,8 @@ class KSOMOutput(Output):
     projection : {"manifold", "none"}
     """
 
+    reads_inputs = True
+
     name = "ksom"
 
     def __init__(self, k_neighbors: int = 12, ridge: float = 1e-3, projection="manifold"):

@@ -29,6 +29,7 @@ class LLMOutput(Output):
 
     name = "llm"
     supports_batch = False
+    reads_inputs = True
 
     def __init__(self, projection: str = "manifold") -> None:
         self.projection = Projection(projection)

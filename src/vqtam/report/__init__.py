@@ -36,7 +36,7 @@ Example
 
 from __future__ import annotations
 
-from .content import FOLD_ROWS, Figure, Section, Table, column_label
+from .content import FOLD_ROWS, Figure, Section, Table, column_label, counted
 from .folder import MARKER, check_out_dir, recover, write_report
 from .render import markdown_to_html
 
@@ -48,6 +48,7 @@ __all__ = [
     "Table",
     "check_out_dir",
     "column_label",
+    "counted",
     "markdown_to_html",
     "recover",
     "write_report",

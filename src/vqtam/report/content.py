@@ -46,6 +46,15 @@ _WORDS = {
 }
 
 
+def counted(n: int, noun: str) -> str:
+    """``n`` and ``noun``, plural unless n is 1 (regular plurals: ``noun + "s"``).
+
+    >>> counted(1, "seed"), counted(20, "seed"), counted(0, "plane")
+    ('1 seed', '20 seeds', '0 planes')
+    """
+    return f"{n} {noun}" if n == 1 else f"{n} {noun}s"
+
+
 def column_label(name: str) -> str:
     """A readable header for a column name: words, an interval, a unit in parentheses.
 

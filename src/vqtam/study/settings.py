@@ -287,6 +287,12 @@ class StudySettings:
             settle_check=(),
         )
 
+    @property
+    def plant_name(self) -> str:
+        """The plant of E6's robot conditions as the report names it ("dynamic PUMA" or
+        "MuJoCo PUMA")."""
+        return "MuJoCo PUMA" if self.plant == "mujoco" else "dynamic PUMA"
+
     # ------------------------------------------------------------------ helpers
     def check(self) -> StudySettings:
         """Validate the fields that a user can set; returns self."""

@@ -9,6 +9,7 @@ state it should be); the accuracy criterion and the look-up table are reported b
 
 from __future__ import annotations
 
+from ...report.content import counted
 from ..experiments import e8_stretch as e8
 from ._core import Case, ClaimSpec, register, spec
 
@@ -55,7 +56,8 @@ def c8_numbers(tables: dict, settings) -> dict:
         "table_n_as_predicted": table["n_as_predicted"],
         "_medians": _found_text(recs, "VQTAM", "in_order", judged),
         "_accurate_medians": _found_text(recs, "VQTAM", "reproduced", judged),
-        "_grid": f"{len(geometries)} planes ({', '.join(geometries)}) x {seeds} seeds x "
+        "_grid": f"{counted(len(geometries), 'plane')} ({', '.join(geometries)}) x "
+        f"{counted(seeds, 'seed')} x "
         f"L = {', '.join(str(L) for L in order['stretches'])}",
     }
 

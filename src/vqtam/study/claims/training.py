@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...report.content import counted
 from ..stats import paired_differences
 from ._core import Case, ClaimSpec, register
 from .common import deg, levels_by_sign, mci
@@ -275,6 +276,7 @@ def c6a_numbers(tables: dict, settings) -> dict:
         "_stress": "; ".join(_stress_words(c, robot) for c in stress) or "none",
         "_worst": f"{max(meas):.2f}" if meas else "nan",
         "_plant": "MuJoCo" if getattr(settings, "plant", "dynamic") == "mujoco" else "dynamic",
+        "_dynamic_seeds": counted(settings.n_dynamic_seeds, "seed"),
     }
 
 
@@ -306,7 +308,7 @@ register(
         "controller knows only the nominal robot; the joints it reaches are off by the "
         "gravity and friction it does not compensate (largest NRMSE of the measured joints "
         "{_worst} deg), and the map, fed those joints, still answers the learned setpoints. "
-        "The {_plant} runs use {n_dynamic_seeds} seeds per eight, a settle time of "
+        "The {_plant} runs use {_dynamic_seeds} per eight, a settle time of "
         "{settle_time:g} s per setpoint (checked against 1 s in the report) and one lap; the "
         "paper's real-robot perturbations could not be tested.",
         protocol="crossing taught once",

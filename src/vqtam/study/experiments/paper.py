@@ -362,6 +362,6 @@ def dynamic_unit(settings: StudySettings, eight_index: int, seed: int) -> dict[s
                         **measure(log, eight, taught, tol),
                     }
                 )
-        laps.lap("E6 dynamic PUMA")
-        out["budget"] = laps.records({"trial": f"dynamic {eight.name} seed {seed}"})
+        laps.lap(f"E6 {settings.plant_name}")
+        out["budget"] = laps.records({"trial": f"{settings.plant} {eight.name} seed {seed}"})
     return out

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...report import Section
+from ...report.content import counted
 from ..experiments import e8_stretch, e9_recovery
 from ..runner import budget
 from ..runner.protocol import ORDER_TOLERANCE_FRACTION
@@ -66,19 +67,23 @@ def e6_robustness(ctx: Context) -> Section:
             else "`DynamicPuma` (the toolbox's rigid-body dynamics at 1 kHz, computed-torque "
             "control that knows only the nominal robot)"
         )
-        + f" carrying each change; {s.n_dynamic_seeds} seeds "
+        + f" carrying each change; {counted(s.n_dynamic_seeds, 'seed')} "
         f"per eight, {s.dynamic_steps} setpoints (one lap), {s.settle_time:g} s per setpoint "
         f"with the reference moving for {s.move_fraction:.0%} of it (the plant's default is "
         f"1 s and 70 %; the check table reruns some conditions with it on seed 0 of "
         f"{result.eights[s.figure_eight]}). "
         "Conditions marked stress lie outside the range the C6 rule judges. **Tracking "
         "noise**: teaching and reproduction on the kinematic PUMA at each level (the "
-        "dynamic PUMA's controller sees its true joint state, so its only tracking error is "
-        "the parametric mismatch above). **Training "
+        f"{s.plant_name}'s controller sees its true joint state, so its only tracking error "
+        "is the parametric mismatch above). **Training "
         "parameters**: one at a time, the others at the paper's values (T is n_iter).",
         [
             figs["e6_robot"],
-            table("e6_robot", robot_rows, caption="Dynamic PUMA, pooled over the eights"),
+            table(
+                "e6_robot",
+                robot_rows,
+                caption=f"{s.plant_name[0].upper()}{s.plant_name[1:]}, pooled over the eights",
+            ),
             table(
                 "e6_settle_check",
                 settle,
@@ -112,8 +117,9 @@ def e7_costs(ctx: Context) -> Section:
             row[f"parameters, {rule}"] = len(per[row["method"]])
     return Section(
         "E7 - what each method costs",
-        f"Training time of one fit on a taught eight (median over {s.cost_seeds} seeds x 4 "
-        "eights, the trials running in parallel as configured); time per closed-loop step "
+        "Training time of one fit on a taught eight (median over "
+        f"{counted(s.cost_seeds, 'seed')} x 4 eights, the trials running in parallel as "
+        "configured); time per closed-loop step "
         "spent in the model (median over the runs of the mean over the steps; VQTAM through "
         "its compiled fast path, the baselines through `predict_next`); bytes of the learned "
         "state (the arrays a saved model holds, less its copy of the training data); training "
@@ -139,7 +145,7 @@ def e8_stretch_section(ctx: Context) -> Section | None:
         "needs memory L + 1. Trajectories built in the PUMA's workspace (analytic IK "
         f"on the eights' branch; planes: {', '.join(e8s.geometries)}; lobes of "
         f"{e8s.lobe_states} states, states {e8s.spacing:g} m apart on the stretch), "
-        f"L = {', '.join(str(L) for L in e8s.stretches)}, {e8s.n_seeds} seeds per "
+        f"L = {', '.join(str(L) for L in e8s.stretches)}, {counted(e8s.n_seeds, 'seed')} per "
         "plane; taught, trained (VQTAM with the study's settings; the look-up table "
         f"as a reference) with memories 1 .. L + {e8s.extra_memories} and reproduced "
         "in closed loop for two periods. *Order*: every setpoint nearer the state it "
@@ -173,8 +179,8 @@ def e9_recovery_section(ctx: Context) -> Section | None:
         "E9 - back to the eight from a wrong start",
         "The closed loop started from the operator's initial history with every row "
         f"moved by {', '.join(f'{d:g}' for d in e9s.perturbations_deg)} deg "
-        f"(Euclidean over the joints; {e9s.n_draws} random directions per seed, the "
-        f"same for every method and size), {e9s.n_seeds} seeds per eight, "
+        f"(Euclidean over the joints; {counted(e9s.n_draws, 'random direction')} per seed, the "
+        f"same for every method and size), {counted(e9s.n_seeds, 'seed')} per eight, "
         f"{e9s.n_steps} setpoints. *Back on the eight*: eight consecutive setpoints "
         "within the order tolerance of one lap of the recorded eight in its order "
         "(circling one lobe does not count); *at the state it should be*: the lap is "
@@ -240,10 +246,11 @@ def limits(ctx: Context) -> Section:
         "- Robustness to parametric changes (C6) is claimed in the abstract, but the paper "
         "shows no test of it; ours uses "
         + (
-            f"{s.n_dynamic_seeds} seeds per eight on the dynamic PUMA, as every experiment.\n"
+            f"{counted(s.n_dynamic_seeds, 'seed')} per eight on the {s.plant_name}, as every "
+            "experiment.\n"
             if s.n_dynamic_seeds == s.n_seeds
-            else f"{s.n_dynamic_seeds} seeds per eight on the dynamic PUMA (the kinematic "
-            f"experiments: {s.n_seeds}) to keep the study within its time budget.\n"
+            else f"{counted(s.n_dynamic_seeds, 'seed')} per eight on the {s.plant_name} (the "
+            f"kinematic experiments: {s.n_seeds}) to keep the study within its time budget.\n"
         )
         + "- Significance: paired t-tests at 5 %; every count of significant levels of a "
         "grid (noise variances, epoch counts) is Holm-corrected across that grid.\n"

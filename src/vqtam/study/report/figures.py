@@ -24,6 +24,7 @@ from typing import Any
 
 import numpy as np
 
+from ...report.content import counted
 from . import summary
 from .figure_style import (
     _METHOD_COLORS,
@@ -298,7 +299,7 @@ def e6_robot(result: Any):
         ax.set_title(
             f"{getattr(result.settings, 'plant', 'dynamic')} PUMA, computed torque with the "
             "nominal model\n"
-            f"({result.settings.n_dynamic_seeds} seeds x 4 eights)",
+            f"({counted(result.settings.n_dynamic_seeds, 'seed')} x 4 eights)",
             fontsize=7.5,
         )
         fig.legend(

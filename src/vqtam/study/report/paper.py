@@ -7,6 +7,7 @@ from typing import Any
 import numpy as np
 
 from ...report import Section
+from ...report.content import counted
 from ..claims import RELIABLE
 from ..runner.protocol import ORDER_TOLERANCE_FRACTION, order_tolerance
 from ..stats import noise_ratio_cells
@@ -87,7 +88,7 @@ def headline(ctx: Context) -> Section:
         f"verdicts*): {n_rep} of {len(claims)} reproduced, "
         f"{sum(v == 'partly' for v in verdicts.values())} partly, "
         f"{sum(v == 'not reproduced' for v in verdicts.values())} not reproduced. "
-        f"{s.n_seeds} seeds x 4 eights per condition; angles in degrees.",
+        f"{counted(s.n_seeds, 'seed')} x 4 eights per condition; angles in degrees.",
         [table("headline", headline_rows(claims), caption="Claims and verdicts", fold=False)],
     )
 

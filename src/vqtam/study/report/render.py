@@ -40,7 +40,8 @@ __all__ = [
 ]
 
 #: The report's figures: name -> (function of :mod:`vqtam.study.report.figures`, keyword arguments,
-#: caption, dpi). Captions may use ``{eight}`` (the eight of the arm figures).
+#: caption, dpi). Captions may use ``{eight}`` (the eight of the arm figures) and ``{plant}``
+#: (the plant of E6's robot conditions, :attr:`~vqtam.study.settings.StudySettings.plant_name`).
 FIGURES: dict[str, tuple[Any, dict, str, int]] = {
     "e1_paths": (
         F.e1_paths,
@@ -104,7 +105,7 @@ FIGURES: dict[str, tuple[Any, dict, str, int]] = {
     "e6_robot": (
         F.e6_robot,
         {},
-        "E6: dynamic-PUMA conditions and tracking noise.",
+        "E6: {plant} conditions and tracking noise.",
         figure_style.DPI,
     ),
     "e6_training": (
@@ -183,8 +184,9 @@ def render_figures(names, result: Any) -> list[bytes]:
 
 def _as_figures(result: Any, pngs: dict[str, bytes]) -> dict[str, Figure]:
     eight = result.eights[result.settings.figure_eight]
+    plant = result.settings.plant_name
     return {
-        name: Figure(name, pngs[name], caption.format(eight=eight), dpi)
+        name: Figure(name, pngs[name], caption.format(eight=eight, plant=plant), dpi)
         for name, (_, _, caption, dpi) in FIGURES.items()
     }
 

@@ -92,7 +92,7 @@ def build_tasks(settings: StudySettings) -> list[Task]:
                     Task(
                         dynamic_unit,
                         {"settings": settings, "eight_index": k, "seed": seed},
-                        f"dynamic {name} seed {seed}",
+                        f"{settings.plant} {name} seed {seed}",
                     )
                 )
     for seed in range(settings.n_seeds):
