@@ -57,6 +57,8 @@ def test_writes_every_artefact_and_the_html_embeds_every_figure(tmp_path):
     data = json.loads((out / "numbers.json").read_text())
     assert data["numbers"] == {"x": 2.0}
     assert data["tables"]["scores"][1]["error"] is None  # NaN -> null, valid JSON
+    with open(out / "tables" / "scores.csv", newline="") as fh:
+        assert list(csv.reader(fh))[2][:2] == ["b", ""]  # NaN -> an empty cell, not "nan"
     assert (out / MARKER).exists()
     assert _leftovers(tmp_path) == []
 

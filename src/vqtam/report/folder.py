@@ -6,6 +6,7 @@ import contextlib
 import csv
 import datetime as _dt
 import json
+import math
 import os
 import re
 import tempfile
@@ -32,6 +33,11 @@ _LAYOUT = ("report.html", "report.md", "numbers.json", MARKER)
 _LAYOUT_DIRS = {"figures": ".png", "tables": ".csv"}
 _RENAME_EXCHANGE = 2
 _AT_FDCWD = -100
+
+
+def _missing(value: Any) -> bool:
+    """Whether a table cell holds no measurement (a float NaN)."""
+    return isinstance(value, float) and math.isnan(value)
 
 
 def _exchange(a: Path, b: Path) -> bool:
@@ -268,7 +274,9 @@ def write_report(
             with open(tmp / "tables" / f"{name}.csv", "w", newline="", encoding="utf-8") as fh:
                 writer = csv.writer(fh)
                 writer.writerow(cols)
-                writer.writerows(rows)
+                # a value that was not measured (NaN) is an empty cell, as in numbers.json's
+                # null, never the word "nan"
+                writer.writerows([["" if _missing(v) else v for v in r] for r in rows])
             written.append(f"tables/{name}.csv")
             payload["tables"][name] = [dict(zip(cols, r, strict=True)) for r in rows]
         if numbers is not None:
