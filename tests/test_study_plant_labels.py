@@ -83,6 +83,7 @@ def test_a_mujoco_study_names_its_plant_everywhere_and_counts_seeds_in_words(tin
     assert "MuJoCo PUMA" in text
     assert "dynamic PUMA" not in text.replace("Dynamic", "dynamic")
     assert "dynamic-PUMA" not in text and "1 seeds" not in text
+    assert "dynamic runs" not in text and "dynamic with the toolbox" not in text
     # the default study still names the toolbox's dynamic PUMA
     assert "dynamic PUMA" in _report_text(tiny_study)
 

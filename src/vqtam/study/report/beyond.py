@@ -228,7 +228,12 @@ def limits(ctx: Context) -> Section:
         "**Not (fully) reproduced**\n\n" + ("\n".join(lines) or "- none") + "\n\n"
         "**Could not be tested as the paper did**\n\n"
         "- The robot: a simulated PUMA 560 (kinematic with Gaussian tracking noise; "
-        "dynamic with the toolbox's parameters), not the paper's real arm under QMOTOR/QRTK "
+        + (
+            "in MuJoCo, built from the toolbox's parameters, with the published torque limits"
+            if ctx.result.settings.plant == "mujoco"
+            else "dynamic with the toolbox's parameters"
+        )
+        + "), not the paper's real arm under QMOTOR/QRTK "
         "and QNX; real perturbations (backlash, sensor noise, the operator's teaching) are "
         "modelled only by "
         "the tracking noise and the parametric changes of E6.\n"
@@ -272,8 +277,8 @@ def settings(ctx: Context) -> Section:
     return Section(
         "Settings, software, seeds and how to rerun",
         f"Rerun this report with\n\n```\n{command}\n```\n\n"
-        f"Trials ran as {result.backend}. Seeds 0-{s.n_seeds - 1} per eight (dynamic runs "
-        f"0-{max(s.n_dynamic_seeds - 1, 0)}, costs timed on 0-{max(s.cost_seeds - 1, 0)}), "
+        f"Trials ran as {result.backend}. Seeds 0-{s.n_seeds - 1} per eight ({s.plant_name} "
+        f"runs 0-{max(s.n_dynamic_seeds - 1, 0)}, costs timed on 0-{max(s.cost_seeds - 1, 0)}), "
         f"base seed {s.base_seed}; the same command gives the same numbers (times excepted), "
         "serially, with joblib or on a Dask cluster. Per-run records: `tables/runs_*.csv`.",
         [
