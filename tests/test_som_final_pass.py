@@ -97,8 +97,8 @@ def test_a_batch_fit_reports_the_plain_quantization_error(winner_mask):
 
 
 def test_one_blas_thread_limits_numpys_and_scipys_blas_whatever_was_imported_first():
-    """numba's np.dot calls SciPy's BLAS, ``@`` NumPy's: both must be limited, also when the
-    controller is made before anything imported SciPy (a fresh interpreter)."""
+    """numba's np.dot calls SciPy's BLAS, ``@`` NumPy's: every BLAS loaded must be limited,
+    also when the controller is made before anything imported SciPy (a fresh interpreter)."""
     code = (
         "import numpy\n"
         "from vqtam.som._parallel import one_blas_thread\n"
@@ -112,7 +112,8 @@ def test_one_blas_thread_limits_numpys_and_scipys_blas_whatever_was_imported_fir
     out = subprocess.run(
         [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True
     ).stdout.split()
-    assert int(out[0]) >= 2 and int(out[1]) == 1, out
+    # one library or two (NumPy's and SciPy's are one file in some wheel sets: the floors')
+    assert int(out[0]) >= 1 and int(out[1]) == 1, out
 
 
 @pytest.mark.parametrize("where", ["X", "y"])
